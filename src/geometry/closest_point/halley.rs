@@ -1,0 +1,101 @@
+//! The fast closest-point routine: safeguarded Halley iteration on a concave form of the
+//! secular equation.
+//!
+//! With `q_i = c_i/(τ + D_i)`, `S1 = Σ q_i²`, `S2 = Σ q_i²/(τ+D_i)`, `S3 = Σ q_i²/(τ+D_i)²`,
+//! the function `G(τ) = S1^(−1/2)` satisfies
+//! `G' = G³ S2 > 0` and `G'' = 3 G³ (G² S2² − S3) ≤ 0` (Cauchy–Schwarz), so it is increasing and
+//! concave, and exactly linear when one term dominates (a circle, or a point near one axis).
+//! The root of `G(τ) = 1` is the root of the secular equation. Each Halley step is kept inside
+//! the bracket `[lo, hi]` that every evaluation shrinks (Newton's step from below never
+//! overshoots a concave increasing function, so it is the fall-back), and the iteration stops
+//! when the step falls under `1e-7·τ`, where the cubic convergence leaves an error far below
+//! f64 resolution.
+
+use nalgebra::SVector;
+
+use super::ClosestPointRoutine;
+use super::secular::Secular;
+use crate::geometry::projection::Projection;
+
+/// Relative step under which the iteration stops.
+const STOP: f64 = 1e-7;
+/// Iterations after which the safeguarded iteration hands over to bisection (never reached in
+/// the tests; a guarantee of termination).
+const MAX_ITER: usize = 64;
+
+/// Safeguarded Halley on `G(τ) = 1` (module docs), the default routine.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Halley;
+
+/// A first estimate of `τ` from the radial projection `x0 = y/ρ`, `ρ = ‖y/e‖`:
+/// `t0 = (ρ − 1)·Σ(y²/e²)/Σ(y²/e⁴)`, exact for a circle, clamped to the bracket.
+#[inline]
+fn initial_guess<const D: usize>(s: &Secular<D>, lo: f64, hi: f64) -> f64 {
+    let mut a = 0.0;
+    let mut b = 0.0;
+    for k in 0..D {
+        let z = s.y[k] / s.e[k];
+        let w = z / s.e[k];
+        a += z * z;
+        b += w * w;
+    }
+    let emin = s.e[D - 1];
+    let rho = a.sqrt();
+    let tau = (rho - 1.0) * a / b + emin * emin;
+    if tau > lo && tau < hi { tau } else { lo }
+}
+
+/// The root of the secular equation in `[lo, hi]` by safeguarded Halley iteration.
+#[inline]
+pub fn halley<const D: usize>(s: &Secular<D>, mut lo: f64, mut hi: f64) -> f64 {
+    let mut tau = initial_guess(s, lo, hi);
+    for _ in 0..MAX_ITER {
+        let mut s1 = 0.0;
+        let mut s2 = 0.0;
+        let mut s3 = 0.0;
+        for k in 0..D {
+            let r = 1.0 / (tau + s.dd[k]);
+            let q = s.c[k] * r;
+            let q2 = q * q;
+            s1 += q2;
+            s2 += q2 * r;
+            s3 += q2 * r * r;
+        }
+        if s1 == 1.0 {
+            return tau;
+        }
+        let g = 1.0 / s1.sqrt();
+        if g < 1.0 {
+            lo = tau;
+        } else {
+            hi = tau;
+        }
+        let f = g - 1.0;
+        let g3 = g * g * g;
+        let d1 = g3 * s2;
+        let newton = -f / d1;
+        // Halley: δ = −(f/f')/(1 − f f''/(2 f'²)), f''/f' = 3(G² S2² − S3)/S2.
+        let ratio = 3.0 * (g * g * s2 * s2 - s3) / s2;
+        let denom = 1.0 + 0.5 * newton * ratio;
+        let mut next = tau + newton / denom;
+        if !(next > lo && next < hi) {
+            next = tau + newton;
+            if !(next > lo && next < hi) {
+                next = lo + 0.5 * (hi - lo);
+            }
+        }
+        let step = (next - tau).abs();
+        tau = next;
+        if step <= STOP * tau || hi - lo <= f64::EPSILON * hi {
+            return tau;
+        }
+    }
+    super::bisection::bisect(s, lo, hi)
+}
+
+impl ClosestPointRoutine for Halley {
+    #[inline]
+    fn project<const D: usize>(&self, semi_axes: &SVector<f64, D>, y: &SVector<f64, D>) -> Projection<D> {
+        Secular::new(semi_axes, y).solve(halley)
+    }
+}
