@@ -13,9 +13,15 @@ use nalgebra::SVector;
 use super::obstacle::ObstacleState;
 
 /// `V_b` at the boundary point `pb` of the obstacle state (design.md, "Boundary velocity").
-pub fn boundary_velocity<const D: usize>(state: &ObstacleState<D>, pb: &SVector<f64, D>) -> SVector<f64, D> {
+pub fn boundary_velocity<const D: usize>(
+    state: &ObstacleState<D>,
+    pb: &SVector<f64, D>,
+) -> SVector<f64, D> {
     let r = pb - state.center;
     let local = state.rotation.tr_mul(&r);
-    let expansion = state.rotation * local.component_mul(&state.semi_axes_rate).component_div(&state.semi_axes);
+    let expansion = state.rotation
+        * local
+            .component_mul(&state.semi_axes_rate)
+            .component_div(&state.semi_axes);
     state.velocity + state.angular_velocity * r + expansion
 }

@@ -62,13 +62,30 @@ impl<const D: usize> Obstacle<D> {
         }
         for axis in 0..D {
             // A linear function is smallest at an end of the interval.
-            let time = if semi_axes_rate[axis] < 0.0 { t_end } else { 0.0 };
+            let time = if semi_axes_rate[axis] < 0.0 {
+                t_end
+            } else {
+                0.0
+            };
             let value = semi_axes[axis] + semi_axes_rate[axis] * time;
             if !(value > 0.0) {
-                return Err(GeometryError::NonPositiveSemiAxis { axis, t_end, time, value });
+                return Err(GeometryError::NonPositiveSemiAxis {
+                    axis,
+                    t_end,
+                    time,
+                    value,
+                });
             }
         }
-        Ok(Self { center, velocity, orientation, angular_velocity, semi_axes, semi_axes_rate, t_end })
+        Ok(Self {
+            center,
+            velocity,
+            orientation,
+            angular_velocity,
+            semi_axes,
+            semi_axes_rate,
+            t_end,
+        })
     }
 
     /// A static obstacle with the given center, orientation and semi-axes.
@@ -137,7 +154,11 @@ pub struct ObstacleState<const D: usize> {
 
 impl<const D: usize> ObstacleState<D> {
     /// A static state (no motion, no deformation).
-    pub fn fixed(center: SVector<f64, D>, rotation: SMatrix<f64, D, D>, semi_axes: SVector<f64, D>) -> Self {
+    pub fn fixed(
+        center: SVector<f64, D>,
+        rotation: SMatrix<f64, D, D>,
+        semi_axes: SVector<f64, D>,
+    ) -> Self {
         Self {
             center,
             rotation,
@@ -165,7 +186,11 @@ impl<const D: usize> ObstacleState<D> {
     }
 
     /// As [`ObstacleState::project`], with a chosen closest-point routine.
-    pub fn project_with<R: ClosestPointRoutine>(&self, routine: &R, p: &SVector<f64, D>) -> Projection<D> {
+    pub fn project_with<R: ClosestPointRoutine>(
+        &self,
+        routine: &R,
+        p: &SVector<f64, D>,
+    ) -> Projection<D> {
         let local = routine.project(&self.semi_axes, &self.to_local(p));
         Projection {
             point: self.to_world(&local.point),

@@ -37,11 +37,19 @@ pub fn bisect<const D: usize>(s: &Secular<D>, mut lo: f64, mut hi: f64) -> f64 {
         }
     }
     // The two ends are adjacent floats: take the one with the smaller residual.
-    if s.f(lo).abs() <= s.f(hi).abs() { lo } else { hi }
+    if s.f(lo).abs() <= s.f(hi).abs() {
+        lo
+    } else {
+        hi
+    }
 }
 
 impl ClosestPointRoutine for Bisection {
-    fn project<const D: usize>(&self, semi_axes: &SVector<f64, D>, y: &SVector<f64, D>) -> Projection<D> {
+    fn project<const D: usize>(
+        &self,
+        semi_axes: &SVector<f64, D>,
+        y: &SVector<f64, D>,
+    ) -> Projection<D> {
         Secular::new(semi_axes, y).solve(bisect)
     }
 }

@@ -78,15 +78,20 @@ pub fn halley<const D: usize>(s: &Secular<D>, mut lo: f64, mut hi: f64) -> f64 {
         let ratio = 3.0 * (g * g * s2 * s2 - s3) / s2;
         let denom = 1.0 + 0.5 * newton * ratio;
         let mut next = tau + newton / denom;
-        if !(next > lo && next < hi) {
+        if !(next >= lo && next <= hi) {
             next = tau + newton;
-            if !(next > lo && next < hi) {
-                next = lo + 0.5 * (hi - lo);
-            }
         }
-        let step = (next - tau).abs();
-        tau = next;
-        if step <= STOP * tau || hi - lo <= f64::EPSILON * hi {
+        if next >= lo && next <= hi {
+            let step = (next - tau).abs();
+            tau = next;
+            if step <= STOP * tau {
+                return tau;
+            }
+        } else {
+            // Both steps left the bracket (rounding far from the root): bisect once.
+            tau = lo + 0.5 * (hi - lo);
+        }
+        if hi - lo <= f64::EPSILON * hi {
             return tau;
         }
     }
@@ -95,7 +100,11 @@ pub fn halley<const D: usize>(s: &Secular<D>, mut lo: f64, mut hi: f64) -> f64 {
 
 impl ClosestPointRoutine for Halley {
     #[inline]
-    fn project<const D: usize>(&self, semi_axes: &SVector<f64, D>, y: &SVector<f64, D>) -> Projection<D> {
+    fn project<const D: usize>(
+        &self,
+        semi_axes: &SVector<f64, D>,
+        y: &SVector<f64, D>,
+    ) -> Projection<D> {
         Secular::new(semi_axes, y).solve(halley)
     }
 }

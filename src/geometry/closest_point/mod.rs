@@ -34,11 +34,18 @@ pub trait ClosestPointRoutine {
     /// The closest boundary point to `y` of the ellipse/ellipsoid with semi-axes `semi_axes`
     /// (all positive), the signed distance (negative inside) and the outward unit normal there.
     /// Never NaN for finite input.
-    fn project<const D: usize>(&self, semi_axes: &SVector<f64, D>, y: &SVector<f64, D>) -> Projection<D>;
+    fn project<const D: usize>(
+        &self,
+        semi_axes: &SVector<f64, D>,
+        y: &SVector<f64, D>,
+    ) -> Projection<D>;
 }
 
 /// The closest boundary point in the body frame with the default (fast) routine, [`Halley`].
 #[inline]
-pub fn project_local<const D: usize>(semi_axes: &SVector<f64, D>, y: &SVector<f64, D>) -> Projection<D> {
+pub fn project_local<const D: usize>(
+    semi_axes: &SVector<f64, D>,
+    y: &SVector<f64, D>,
+) -> Projection<D> {
     Halley.project(semi_axes, y)
 }

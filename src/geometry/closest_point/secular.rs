@@ -115,12 +115,25 @@ impl<const D: usize> Secular<D> {
                         f0 += q * q;
                     }
                 }
-                if f0 <= 0.0 { Kind::MinorPlane } else { Kind::Root { lo, hi } }
+                if f0 <= 0.0 {
+                    Kind::MinorPlane
+                } else {
+                    Kind::Root { lo, hi }
+                }
             } else {
                 Kind::Root { lo, hi }
             }
         };
-        Self { perm, sign, e, y, dd, c, scale, kind }
+        Self {
+            perm,
+            sign,
+            e,
+            y,
+            dd,
+            c,
+            scale,
+            kind,
+        }
     }
 
     /// `F(τ) = Σ (c_k / (τ + D_k))² − 1`, decreasing in τ.
@@ -219,7 +232,11 @@ impl<const D: usize> Secular<D> {
             point[i] = self.sign[k] * x[k] * self.scale;
             normal[i] = self.sign[k] * g[k] * inv_gn;
         }
-        Projection { point, signed_distance: dist * self.scale, normal }
+        Projection {
+            point,
+            signed_distance: dist * self.scale,
+            normal,
+        }
     }
 
     /// Solves a query given the root-finder for the generic case.
