@@ -369,9 +369,8 @@ fn shrinking_obstacle_is_an_error_not_a_panic() {
     );
 }
 
-/// 10^7 random queries (mixed scales) without a NaN or a panic. Slow: `--ignored`.
+/// 10^7 random queries (mixed scales) without a NaN or a panic (~2.5 s in release).
 #[test]
-#[ignore]
 fn ten_million_queries_without_nan() {
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut next = || {

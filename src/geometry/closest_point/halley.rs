@@ -71,15 +71,15 @@ pub fn halley<const D: usize>(s: &Secular<D>, mut lo: f64, mut hi: f64) -> f64 {
             hi = tau;
         }
         let f = g - 1.0;
-        let g3 = g * g * g;
-        let d1 = g3 * s2;
-        let newton = -f / d1;
-        // Halley: δ = −(f/f')/(1 − f f''/(2 f'²)), f''/f' = 3(G² S2² − S3)/S2.
-        let ratio = 3.0 * (g * g * s2 * s2 - s3) / s2;
-        let denom = 1.0 + 0.5 * newton * ratio;
-        let mut next = tau + newton / denom;
+        let g2 = g * g;
+        // Halley: δ = −(f/f')/(1 − f f''/(2 f'²)) with f' = G³ S2, f'' = 3 G³ (G² S2² − S3);
+        // multiplied through by S2 it needs one division:
+        // δ = −f S2 / (G³ S2² − (3/2) f (G² S2² − S3)).
+        let s22 = s2 * s2;
+        let mut next = tau - f * s2 / (g2 * g * s22 - 1.5 * f * (g2 * s22 - s3));
         if !(next >= lo && next <= hi) {
-            next = tau + newton;
+            // Newton's step, which never overshoots from below (G is concave).
+            next = tau - f / (g2 * g * s2);
         }
         if next >= lo && next <= hi {
             let step = (next - tau).abs();
