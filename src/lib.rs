@@ -7,7 +7,11 @@
 //! Layers (each depends only on those above it):
 //! - [`geometry`] — the core geometry (nalgebra only): closest points on ellipses/ellipsoids,
 //!   the obstacle model and boundary velocities.
+//! - [`world`] — world files (JSON): parsing, validation, typed worlds, the paper's scenarios.
+//! - [`output`] — trajectory CSV, report JSON and SVG figures, written atomically.
 
 #![warn(missing_docs)]
 
 pub mod geometry;
+pub mod output;
+pub mod world;

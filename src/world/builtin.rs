@@ -1,0 +1,38 @@
+//! The paper's scenarios (design.md, "The paper's scenarios"), embedded in the binary.
+//!
+//! One file per scenario in `worlds/`, named after the world; the list is in the order of
+//! design.md's table.
+
+/// `(name, JSON text)` of every built-in world, in the order of design.md's table.
+pub fn builtin_worlds() -> &'static [(&'static str, &'static str)] {
+    BUILTIN
+}
+
+/// The JSON text of the built-in world `name`, if there is one.
+pub fn builtin(name: &str) -> Option<&'static str> {
+    BUILTIN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, json)| *json)
+}
+
+macro_rules! worlds {
+    ($($name:literal),* $(,)?) => {
+        &[$(($name, include_str!(concat!("../../worlds/", $name, ".json")))),*]
+    };
+}
+
+static BUILTIN: &[(&str, &str)] = worlds![
+    "single_ellipse",
+    "moving_ellipse",
+    "growing_ellipse",
+    "multi_ellipse",
+    "two_growing_ellipses",
+    "walls",
+    "square_and_ellipse",
+    "constrained_input",
+    "ellipsoid",
+    "multi_ellipsoid",
+    "moving_ellipsoids",
+    "growing_ellipsoids",
+];

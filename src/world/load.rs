@@ -1,0 +1,36 @@
+//! Reading world files: JSON text → [`WorldFile`] (with JSON paths in errors) → validation.
+
+use std::path::Path;
+
+use super::error::{Problem, WorldError};
+use super::file::WorldFile;
+
+/// Reads, parses and validates the world file at `path`; errors name `path` as the file.
+pub fn load_world(path: &Path) -> Result<WorldFile, WorldError> {
+    let name = path.display().to_string();
+    let text =
+        std::fs::read_to_string(path).map_err(|e| WorldError::new(&name, ".", Problem::Io(e)))?;
+    parse_world(&name, &text)
+}
+
+/// Parses and validates a world from JSON `text`; `name_for_messages` names the source in
+/// error messages (a file name, or e.g. `builtin:walls`).
+///
+/// The returned world has every defaulted vector filled in (see [`WorldFile`]), so that
+/// serialising it shows every value in use. It is known to convert with
+/// [`WorldFile::into_typed`].
+pub fn parse_world(name_for_messages: &str, text: &str) -> Result<WorldFile, WorldError> {
+    let mut deserializer = serde_json::Deserializer::from_str(text);
+    let mut world: WorldFile =
+        serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
+            let path = e.path().to_string();
+            WorldError::new(name_for_messages, path, Problem::Json(e.into_inner()))
+        })?;
+    // Trailing characters after the document are an error too.
+    deserializer
+        .end()
+        .map_err(|e| WorldError::new(name_for_messages, ".", Problem::Json(e)))?;
+    let typed = world.validate(name_for_messages)?;
+    world.fill_defaults(typed.dimension());
+    Ok(world)
+}

@@ -1,0 +1,30 @@
+//! World files: the JSON description of a scenario (design.md, "World file"), its validation,
+//! its typed form, and the paper's scenarios built into the binary.
+//!
+//! - [`file`]: the serde types of the file, with the paper's defaults.
+//! - [`json_style`]: the JSON style of world files (inline numeric arrays).
+//! - [`angle`]: the dimension-dependent form of orientations and angular velocities.
+//! - [`load`]: [`load_world`] / [`parse_world`] (JSON paths in errors via `serde_path_to_error`).
+//! - [`validate`]: the checks and the conversion to a typed [`World`].
+//! - [`typed`]: [`World<D>`](World), [`AnyWorld`], [`WorldObstacle`] with nalgebra types.
+//! - [`builtin`]: the twelve worlds of the paper's scenarios.
+//! - [`error`]: [`WorldError`], which names the file and the JSON path.
+
+pub mod angle;
+pub mod builtin;
+pub mod error;
+pub mod file;
+pub mod json_style;
+pub mod load;
+pub mod typed;
+pub mod validate;
+
+pub use angle::AngleSpec;
+pub use builtin::{builtin, builtin_worlds};
+pub use error::{Problem, WorldError};
+pub use file::{AgentSpec, BoundsSpec, ControlSpec, FieldSpec, ObstacleSpec, TimeSpec, WorldFile};
+pub use load::{load_world, parse_world};
+pub use typed::{
+    Agent, AnyWorld, Bounds, ControlParams, FieldParams, TimeSpan, World, World2, World3,
+    WorldObstacle,
+};
