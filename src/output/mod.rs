@@ -1,0 +1,42 @@
+//! Outputs of a run (design.md, "Outputs"): `trajectory.csv`, `report.json` and SVG figures.
+//!
+//! Every writer produces its file whole or not at all ([`atomic`]): the content is written to
+//! a temporary file in the target directory and renamed over the target; a writer that fails
+//! leaves nothing behind. Values that are NaN are refused, never written.
+//!
+//! - [`sample`]: [`Sample`], one row of a trajectory (t, P, V, u, clearance).
+//! - [`trajectory`]: `trajectory.csv` with the exact header of design.md.
+//! - [`report`]: [`Report`] (`report.json`) and its [`Verdict`].
+//! - Figures (plotters, SVG backend; labels are SVG `<text>`, no font files needed):
+//!   [`path_figure`] (a) the 2D path with obstacles at several times,
+//!   [`field_figure`] (b) the field as normalised arrows at one time,
+//!   [`convergence_figure`] (c) `‖P − Pf‖` and `‖u‖` over time,
+//!   [`projections_figure`] (d) a 3D run on the xy, xz and yz planes.
+//! - [`outline`]: exact outlines of projected ellipses/ellipsoids (`Q S² Qᵀ` blocks).
+//! - [`scene`]: the obstacles, goal and bounds handed to the figures.
+
+pub mod atomic;
+mod canvas;
+pub mod convergence_figure;
+pub mod error;
+pub mod field_figure;
+pub mod outline;
+pub mod path_figure;
+pub mod projections_figure;
+pub mod report;
+pub mod sample;
+pub mod scene;
+pub mod trajectory;
+
+pub use atomic::{write_atomically, write_bytes_atomically};
+pub use canvas::snapshot_times;
+pub use convergence_figure::plot_convergence;
+pub use error::OutputError;
+pub use field_figure::{FieldView, plot_field_2d};
+pub use outline::{projected_box, projected_outline, projected_shape};
+pub use path_figure::plot_path_2d;
+pub use projections_figure::plot_projections_3d;
+pub use report::{Report, Verdict, write_report};
+pub use sample::Sample;
+pub use scene::Scene;
+pub use trajectory::{trajectory_header, write_trajectory, write_trajectory_to};

@@ -1,0 +1,193 @@
+//! `report.json`: the summary of one run and its verdict (design.md, "Outputs").
+//!
+//! Quantities that do not exist for a run are `null` rather than a made-up number:
+//! `time_to_goal` when the goal was not reached, `min_clearance` / `min_clearance_obstacle`
+//! when there is nothing to collide with, `first_penetration_time` when nothing penetrated,
+//! `closest_point_max_discrepancy` when the cross-check did not run (no obstacle), and
+//! `rapier_intersection_steps` for a backend other than Rapier.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::atomic::write_atomically;
+use super::error::OutputError;
+
+/// The verdict of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Reached the goal within the duration with no penetration, no swept violation, no step
+    /// outside the bounds, and the closest-point cross-check within tolerance.
+    Pass,
+    /// Anything else; the reasons are in [`Report::failures`].
+    Fail,
+}
+
+/// The summary of one run (`report.json`), with at least design.md's fields.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// The world's name.
+    pub world: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// The simulation backend (e.g. `rapier`, `ode`).
+    pub backend: String,
+    /// Number of steps taken (the trajectory has `steps + 1` rows).
+    pub steps: u64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Whether `‖P − Pf‖ ≤ goal_tolerance` was reached within the duration.
+    pub reached_goal: bool,
+    /// First time at which the goal was reached, s; null if never.
+    pub time_to_goal: Option<f64>,
+    /// `‖P − Pf‖` at the end, m.
+    pub final_distance: f64,
+    /// Smallest clearance over the run (the oracle's signed distance minus the agent radius;
+    /// negative: penetration), m; null when there is nothing to collide with.
+    pub min_clearance: Option<f64>,
+    /// The obstacle or wall of the smallest clearance; null with `min_clearance`.
+    pub min_clearance_obstacle: Option<String>,
+    /// Number of steps with a negative clearance.
+    pub penetration_steps: u64,
+    /// Largest penetration depth (−clearance when negative), m; 0 when none.
+    pub max_penetration_depth: f64,
+    /// First time of a negative clearance, s; null when none.
+    pub first_penetration_time: Option<f64>,
+    /// Number of steps whose swept motion (between two steps) crossed an obstacle.
+    pub swept_violations: u64,
+    /// Number of steps with the agent outside the bounds.
+    pub left_bounds_steps: u64,
+    /// Largest difference between the analytic closest-point distance and parry's, m; null
+    /// when the cross-check did not run.
+    pub closest_point_max_discrepancy: Option<f64>,
+    /// Number of steps on which Rapier reported an intersection of the agent with an obstacle;
+    /// null for a backend without Rapier.
+    pub rapier_intersection_steps: Option<u64>,
+    /// Largest `‖u‖` applied, m/s².
+    pub max_input_norm: f64,
+    /// Number of steps on which `u` was saturated to `ū`.
+    pub saturated_steps: u64,
+    /// Length of the agent's path, m.
+    pub path_length: f64,
+    /// Wall-clock time of the run, s (the only non-reproducible field).
+    pub wall_time_s: f64,
+    /// "pass" or "fail".
+    pub verdict: Verdict,
+    /// Why the run failed (empty on a pass), in a fixed order.
+    pub failures: Vec<String>,
+}
+
+impl Report {
+    /// The failures of the pass criteria (design.md, "Outputs"), in a fixed order: goal not
+    /// reached, penetration, swept violations, steps outside the bounds, closest-point
+    /// discrepancy above `closest_point_tolerance`. (Rapier's own intersection count is
+    /// reported but is not a criterion: the parry oracle is the judge.)
+    pub fn criteria_failures(&self, closest_point_tolerance: f64) -> Vec<String> {
+        let mut failures = Vec::new();
+        if !self.reached_goal {
+            failures.push(format!(
+                "did not reach the goal within {} s (final distance {})",
+                self.duration, self.final_distance
+            ));
+        }
+        if self.penetration_steps > 0 {
+            let first = self
+                .first_penetration_time
+                .map_or_else(|| "?".to_string(), |t| t.to_string());
+            failures.push(format!(
+                "penetration on {} steps (max depth {}, first at t = {first})",
+                self.penetration_steps, self.max_penetration_depth
+            ));
+        }
+        if self.swept_violations > 0 {
+            failures.push(format!(
+                "{} swept-motion violations (tunnelling between steps)",
+                self.swept_violations
+            ));
+        }
+        if self.left_bounds_steps > 0 {
+            failures.push(format!(
+                "outside the bounds on {} steps",
+                self.left_bounds_steps
+            ));
+        }
+        if let Some(d) = self.closest_point_max_discrepancy
+            && !(d <= closest_point_tolerance)
+        {
+            failures.push(format!(
+                "closest-point discrepancy {d} exceeds the tolerance {closest_point_tolerance}"
+            ));
+        }
+        failures
+    }
+
+    /// Appends the [`criteria_failures`](Report::criteria_failures) to `failures` (which may
+    /// already hold other reasons, e.g. a numerical failure) and sets the verdict: pass iff no
+    /// failure at all. Call once, when every field is final.
+    pub fn judge(&mut self, closest_point_tolerance: f64) {
+        let more = self.criteria_failures(closest_point_tolerance);
+        self.failures.extend(more);
+        self.verdict = if self.failures.is_empty() {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        };
+    }
+
+    /// The first field that is NaN or infinite, as `(name, value)` (JSON cannot hold them:
+    /// serde_json would silently write `null`).
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        let fields = [
+            ("dt", Some(self.dt)),
+            ("duration", Some(self.duration)),
+            ("time_to_goal", self.time_to_goal),
+            ("final_distance", Some(self.final_distance)),
+            ("min_clearance", self.min_clearance),
+            ("max_penetration_depth", Some(self.max_penetration_depth)),
+            ("first_penetration_time", self.first_penetration_time),
+            (
+                "closest_point_max_discrepancy",
+                self.closest_point_max_discrepancy,
+            ),
+            ("max_input_norm", Some(self.max_input_norm)),
+            ("path_length", Some(self.path_length)),
+            ("wall_time_s", Some(self.wall_time_s)),
+        ];
+        fields
+            .into_iter()
+            .find_map(|(name, v)| v.filter(|x| !x.is_finite()).map(|x| (name, x)))
+    }
+
+    /// The report as pretty-printed JSON with a final newline.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        let mut s = serde_json::to_string_pretty(self)?;
+        s.push('\n');
+        Ok(s)
+    }
+}
+
+/// Writes `report` as JSON to `path`, atomically. Fails (writing nothing) if a number is not
+/// finite.
+pub fn write_report(path: &Path, report: &Report) -> Result<(), OutputError> {
+    if let Some((what, value)) = report.first_non_finite() {
+        return Err(OutputError::NonFinite {
+            path: path.to_path_buf(),
+            what: what.to_string(),
+            value,
+        });
+    }
+    let json = report.to_json().map_err(|source| OutputError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    write_atomically(path, |w| {
+        w.write_all(json.as_bytes())
+            .map_err(|source| OutputError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
+    })
+}
