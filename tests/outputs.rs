@@ -493,6 +493,11 @@ fn figures_refuse_bad_data_and_write_nothing() {
         plot_path_2d(&p, "x", &scene, &s, &[0.0]),
         Err(OutputError::NonFinite { .. })
     ));
+    let good = samples(Vector2::new(0.0, 0.0), goal, 10);
+    assert!(matches!(
+        plot_path_2d(&p, "x", &scene, &good, &[0.0, f64::NAN]),
+        Err(OutputError::NonFinite { .. })
+    ));
     let c = dir.path().join("conv.svg");
     assert!(plot_convergence::<2>(&c, "x", &[], &goal, None).is_err());
     let f = dir.path().join("field.svg");

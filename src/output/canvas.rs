@@ -320,6 +320,23 @@ pub(crate) fn check_samples<const D: usize>(
     Ok(())
 }
 
+/// The snapshot times to draw: `times`, or `[0]` when empty; a non-finite time is refused.
+pub(crate) fn checked_times(path: &Path, times: &[f64]) -> Result<Vec<f64>, OutputError> {
+    if let Some(&value) = times.iter().find(|t| !t.is_finite()) {
+        let what = "a snapshot time".to_string();
+        return Err(OutputError::NonFinite {
+            path: path.to_path_buf(),
+            what,
+            value,
+        });
+    }
+    Ok(if times.is_empty() {
+        vec![0.0]
+    } else {
+        times.to_vec()
+    })
+}
+
 /// Refuses a non-finite point (goal, bounds).
 pub(crate) fn check_point<const D: usize>(
     path: &Path,

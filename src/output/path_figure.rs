@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use super::canvas::{
-    Extent, MARGIN, X_LABELS, build_chart, check_point, check_samples, draw_bounds, draw_obstacles,
-    draw_path, plot_px, render_svg,
+    Extent, MARGIN, X_LABELS, build_chart, check_point, check_samples, checked_times, draw_bounds,
+    draw_obstacles, draw_path, plot_px, render_svg,
 };
 use super::error::OutputError;
 use super::sample::Sample;
@@ -28,6 +28,8 @@ pub fn plot_path_2d(
 ) -> Result<(), OutputError> {
     check_samples(path, samples)?;
     check_point(path, "the goal", &scene.goal)?;
+    let times = checked_times(path, snapshot_times)?;
+    let snapshot_times = times.as_slice();
     let axes = (0, 1);
     let mut extent = Extent::empty();
     extent.include_samples(samples, axes);

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use super::canvas::{
-    Extent, axis_name, build_chart, check_point, check_samples, draw_bounds, draw_obstacles,
-    draw_path, plot_px, render_svg,
+    Extent, axis_name, build_chart, check_point, check_samples, checked_times, draw_bounds,
+    draw_obstacles, draw_path, plot_px, render_svg,
 };
 use super::error::OutputError;
 use super::sample::Sample;
@@ -26,6 +26,8 @@ pub fn plot_projections_3d(
 ) -> Result<(), OutputError> {
     check_samples(path, samples)?;
     check_point(path, "the goal", &scene.goal)?;
+    let times = checked_times(path, snapshot_times)?;
+    let snapshot_times = times.as_slice();
     if let Some((min, max)) = &scene.bounds {
         check_point(path, "the bounds", min)?;
         check_point(path, "the bounds", max)?;
