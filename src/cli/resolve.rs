@@ -1,0 +1,31 @@
+//! A WORLD argument: a file path, or the name of a built-in world.
+
+use std::path::Path;
+
+use super::CliError;
+use crate::world::{AnyWorld, builtin, load_world, parse_world};
+
+/// Loads and validates the world named by `arg`: a built-in name if one matches and no file
+/// of that name exists, otherwise a file. Errors (exit 2) name the file and the JSON path.
+pub fn resolve(arg: &str) -> Result<AnyWorld, CliError> {
+    let path = Path::new(arg);
+    let file = if !path.exists() {
+        match builtin(arg) {
+            Some(text) => parse_world(&format!("built-in world {arg}"), text),
+            None => {
+                return Err(CliError::input(format!(
+                    "{arg}: no such file, and no built-in world of that name (see `cavf worlds`)"
+                )));
+            }
+        }
+    } else {
+        load_world(path)
+    };
+    let file = file.map_err(|e| CliError::input(e.to_string()))?;
+    file.validate(arg).map_err(|e| CliError::input(e.to_string()))
+}
+
+/// Every built-in world, validated.
+pub fn builtins() -> Result<Vec<AnyWorld>, CliError> {
+    crate::world::builtin_worlds().iter().map(|(name, _)| resolve(name)).collect()
+}

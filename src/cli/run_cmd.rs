@@ -1,0 +1,80 @@
+//! `cavf run WORLD [--backend rapier|ode] [--out DIR]`.
+
+use std::path::Path;
+
+use super::args::RunArgs;
+use super::resolve::resolve;
+use super::summary::summary;
+use super::CliError;
+use crate::output::{
+    FieldView, Scene, plot_convergence, plot_field_2d, plot_path_2d, plot_projections_3d, snapshot_times,
+    write_report, write_trajectory,
+};
+use crate::run::{AnyOutcome, RunOptions, RunOutcome, run};
+use crate::world::AnyWorld;
+
+/// Runs one world, prints the summary, writes the outputs if `--out` is given; exit code 1 if
+/// the verdict is "fail".
+pub fn run(args: &RunArgs) -> Result<i32, CliError> {
+    let world = resolve(&args.world)?;
+    let outcome = run_world(&world, args)?;
+    let (report, timing) = match &outcome {
+        AnyOutcome::Two(o) => (&o.report, &o.timing),
+        AnyOutcome::Three(o) => (&o.report, &o.timing),
+    };
+    print!("{}", summary(report, timing));
+    if let Some(dir) = &args.out {
+        write_outputs(dir, &world, &outcome)?;
+        println!("outputs    {}", dir.display());
+    }
+    Ok(if report.verdict == crate::output::Verdict::Pass { 0 } else { 1 })
+}
+
+fn run_world(world: &AnyWorld, args: &RunArgs) -> Result<AnyOutcome, CliError> {
+    run(world, &RunOptions { backend: args.backend.into() }).map_err(|e| CliError::input(e.to_string()))
+}
+
+fn io(e: impl std::fmt::Display) -> CliError {
+    CliError { code: 2, message: e.to_string() }
+}
+
+fn obstacles_of<const D: usize>(o: &RunOutcome<D>) -> Vec<crate::geometry::Obstacle<D>> {
+    o.obstacles.iter().map(|(_, ob)| ob.clone()).collect()
+}
+
+/// Writes `trajectory.csv`, `report.json` and the figures of a run into `dir` (each file whole
+/// or not at all).
+pub fn write_outputs(dir: &Path, world: &AnyWorld, outcome: &AnyOutcome) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| io(format!("{}: {e}", dir.display())))?;
+    match (world, outcome) {
+        (AnyWorld::Two(w), AnyOutcome::Two(o)) => {
+            write_trajectory(&dir.join("trajectory.csv"), &o.samples).map_err(io)?;
+            write_report(&dir.join("report.json"), &o.report).map_err(io)?;
+            let obstacles = obstacles_of(o);
+            let scene = Scene { obstacles: &obstacles, goal: w.goal, bounds: w.bounds.map(|b| (b.min, b.max)) };
+            let end = o.samples.last().map_or(0.0, |s| s.t);
+            plot_path_2d(&dir.join("path.svg"), &w.name, &scene, &o.samples, &snapshot_times(end, 5)).map_err(io)?;
+            plot_convergence(&dir.join("convergence.svg"), &w.name, &o.samples, &w.goal, w.agent.max_input)
+                .map_err(io)?;
+            let setup = crate::run::setup::setup(w).map_err(io)?;
+            let view = FieldView { t: 0.0, grid: 25, area: None };
+            let field = |p: nalgebra::Vector2<f64>| {
+                setup.controller.scene.field(0.0, &p, &nalgebra::Vector2::zeros()).unwrap_or_default()
+            };
+            plot_field_2d(&dir.join("field.svg"), &w.name, &scene, field, &view, &o.samples).map_err(io)?;
+        }
+        (AnyWorld::Three(w), AnyOutcome::Three(o)) => {
+            write_trajectory(&dir.join("trajectory.csv"), &o.samples).map_err(io)?;
+            write_report(&dir.join("report.json"), &o.report).map_err(io)?;
+            let obstacles = obstacles_of(o);
+            let scene = Scene { obstacles: &obstacles, goal: w.goal, bounds: w.bounds.map(|b| (b.min, b.max)) };
+            let end = o.samples.last().map_or(0.0, |s| s.t);
+            plot_projections_3d(&dir.join("projections.svg"), &w.name, &scene, &o.samples, &snapshot_times(end, 4))
+                .map_err(io)?;
+            plot_convergence(&dir.join("convergence.svg"), &w.name, &o.samples, &w.goal, w.agent.max_input)
+                .map_err(io)?;
+        }
+        _ => unreachable!("a run has the dimension of its world"),
+    }
+    Ok(())
+}

@@ -1,0 +1,24 @@
+//! Running a world: the simulation loop, its two backends (Rapier and the plain RK4 ODE), and
+//! the per-step oracle that judges it (design.md, "Data flow (one step)").
+//!
+//! - [`setup`]: a typed [`World`](crate::world::World) becomes the CAVF controller (with the
+//!   walls of its bounds) and the list of obstacles the oracle watches.
+//! - [`stepper`]: the [`Stepper`] trait through which the loop advances the agent, with the
+//!   [`ode::OdeStepper`] (RK4 on the closed loop) and the Rapier backends [`rapier::Rapier2d`] /
+//!   [`rapier::Rapier3d`] (a dynamic ball driven by the force `m·u`, kinematic obstacles posed
+//!   and reshaped every step).
+//! - [`monitor`]: the per-step checks with parry only (clearance, penetration, swept motion,
+//!   bounds, the analytic closest point against GJK, Rapier's intersection events).
+//! - [`simulate`]: the loop, from the world to a [`RunOutcome`] (report, samples).
+
+pub mod error;
+pub mod monitor;
+pub mod ode;
+pub mod rapier;
+pub mod setup;
+pub mod simulate;
+pub mod stepper;
+
+pub use error::RunError;
+pub use simulate::{AnyOutcome, BackendKind, RunOptions, RunOutcome, run, run_typed};
+pub use stepper::Stepper;

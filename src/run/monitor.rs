@@ -1,0 +1,198 @@
+//! The per-step oracle (design.md, "oracle (parry)"): with parry's GJK only, the signed
+//! clearance of the agent to every obstacle and wall, penetrations (depth, time, step), a swept
+//! check between consecutive steps, the agent inside the bounds, the analytic closest point
+//! against GJK's certified interval, and agreement with Rapier's intersection events.
+
+use nalgebra::SVector;
+
+use crate::geometry::{Obstacle, ObstacleState};
+use crate::oracle::{Clearance, Oracle, Sweep};
+use crate::world::Bounds;
+
+/// Rounding allowance of the analytic distance in the cross-check, relative to
+/// `max(1, |d|)` (the analytic routine is exact to ~1e-15; tests/geometry.rs).
+const ANALYTIC_SLACK: f64 = 1e-12;
+
+/// What the oracle saw over a run.
+#[derive(Clone, Debug, Default)]
+pub struct Findings {
+    /// Smallest signed clearance (negative: penetration) over all steps, and its obstacle.
+    pub min_clearance: Option<(f64, usize)>,
+    /// Steps on which the agent penetrated an obstacle or wall.
+    pub penetration_steps: u64,
+    /// Largest penetration depth seen (0 if none).
+    pub max_penetration_depth: f64,
+    /// First penetration: time, step, obstacle index, depth at that step.
+    pub first_penetration: Option<(f64, u64, usize, f64)>,
+    /// Steps across which the agent touched an obstacle between two samples (tunnelling),
+    /// though outside it at both samples.
+    pub swept_violations: u64,
+    /// First swept violation: start time of the step, step, obstacle, fraction of the step.
+    pub first_swept: Option<(f64, u64, usize, f64)>,
+    /// Steps on which the agent's ball was not inside the bounds.
+    pub left_bounds_steps: u64,
+    /// Largest `|d_analytic − d_GJK|` over separated agent–obstacle pairs.
+    pub closest_point_max_discrepancy: Option<f64>,
+    /// Largest width of GJK's certified interval `[lower, upper]` seen (the oracle's own
+    /// accuracy), the tolerance of the cross-check.
+    pub closest_point_tolerance: f64,
+    /// Pairs where the analytic distance left GJK's certified interval (plus rounding).
+    pub crosscheck_violations: u64,
+    /// Steps on which the physics engine reported an intersection.
+    pub engine_intersection_steps: u64,
+    /// Steps on which the engine's intersection flag and the oracle's verdict differ.
+    pub engine_disagreement_steps: u64,
+    /// Oracle queries that returned an error (counted, never fatal).
+    pub oracle_errors: u64,
+}
+
+/// The oracle watching one run.
+pub struct Monitor<const D: usize> {
+    obstacles: Vec<(String, Obstacle<D>)>,
+    radius: f64,
+    bounds: Option<Bounds<D>>,
+    /// Current snapshots (refreshed at each observed time).
+    states: Vec<ObstacleState<D>>,
+    /// Clearances at the last observed time, per obstacle.
+    last: Vec<f64>,
+    /// Contacts found by the swept check of the last step, confirmed as tunnelling by the next
+    /// [`Monitor::observe`] if the agent is outside that obstacle again: (t, step, obstacle, toi).
+    pending: Vec<(f64, u64, usize, f64)>,
+    /// What was found so far.
+    pub findings: Findings,
+}
+
+impl<const D: usize> Monitor<D>
+where
+    ObstacleState<D>: Oracle<D>,
+{
+    /// A monitor of the ball of radius `radius` among `obstacles`, inside `bounds` if any.
+    pub fn new(obstacles: Vec<(String, Obstacle<D>)>, radius: f64, bounds: Option<Bounds<D>>) -> Self {
+        let n = obstacles.len();
+        Self {
+            obstacles,
+            radius,
+            bounds,
+            states: Vec::with_capacity(n),
+            last: vec![f64::INFINITY; n],
+            pending: Vec::new(),
+            findings: Findings::default(),
+        }
+    }
+
+    /// The watched obstacles and their names.
+    pub fn obstacles(&self) -> &[(String, Obstacle<D>)] {
+        &self.obstacles
+    }
+
+    /// Checks the agent at `p` at time `t` (step `k`); returns the smallest signed clearance
+    /// (`+∞` without obstacles), the `clearance` column of `trajectory.csv`.
+    pub fn observe(&mut self, k: u64, t: f64, p: &SVector<f64, D>, engine_intersection: Option<bool>) -> f64 {
+        self.states.clear();
+        self.states.extend(self.obstacles.iter().map(|(_, o)| o.at(t)));
+        let f = &mut self.findings;
+        let mut min = f64::INFINITY;
+        let mut penetrating = false;
+        let mut deepest: Option<(usize, f64)> = None;
+        for (i, st) in self.states.iter().enumerate() {
+            let c = match st.oracle_clearance(p, self.radius) {
+                Ok(c) => c,
+                Err(_) => {
+                    f.oracle_errors += 1;
+                    self.last[i] = f64::NEG_INFINITY;
+                    continue;
+                }
+            };
+            let signed = c.signed();
+            self.last[i] = signed;
+            if signed < min {
+                min = signed;
+                if f.min_clearance.is_none_or(|(m, _)| signed < m) {
+                    f.min_clearance = Some((signed, i));
+                }
+            }
+            match c {
+                Clearance::Penetrating(_) => {
+                    penetrating = true;
+                    let depth = -signed;
+                    if deepest.is_none_or(|(_, d)| depth > d) {
+                        deepest = Some((i, depth));
+                    }
+                }
+                Clearance::Separated(s) | Clearance::Touching(s) => {
+                    let analytic = st.project(p).signed_distance - self.radius;
+                    let discrepancy = (analytic - s.distance).abs();
+                    f.closest_point_max_discrepancy =
+                        Some(f.closest_point_max_discrepancy.map_or(discrepancy, |m| m.max(discrepancy)));
+                    f.closest_point_tolerance = f.closest_point_tolerance.max(s.upper_bound - s.lower_bound);
+                    let slack = ANALYTIC_SLACK * analytic.abs().max(1.0);
+                    if analytic < s.lower_bound - slack || analytic > s.upper_bound + slack {
+                        f.crosscheck_violations += 1;
+                    }
+                }
+            }
+        }
+        for (t0, k0, i, toi) in self.pending.drain(..) {
+            if self.last[i] >= 0.0 {
+                f.swept_violations += 1;
+                if f.first_swept.is_none() {
+                    f.first_swept = Some((t0, k0, i, toi));
+                }
+            }
+        }
+        if let Some((i, depth)) = deepest {
+            f.penetration_steps += 1;
+            f.max_penetration_depth = f.max_penetration_depth.max(depth);
+            if f.first_penetration.is_none() {
+                f.first_penetration = Some((t, k, i, depth));
+            }
+        }
+        if let Some(b) = &self.bounds {
+            let inside = (0..D).all(|j| b.min[j] + self.radius <= p[j] && p[j] <= b.max[j] - self.radius);
+            if !inside {
+                f.left_bounds_steps += 1;
+            }
+        }
+        if let Some(hit) = engine_intersection {
+            if hit {
+                f.engine_intersection_steps += 1;
+            }
+            if hit != penetrating {
+                f.engine_disagreement_steps += 1;
+            }
+        }
+        min
+    }
+
+    /// The swept check of the step `k` from `t` (agent from `p0` to `p1`, length `dt`), run
+    /// after [`Monitor::observe`] at `t`; a contact during the step counts as a swept violation
+    /// when the next [`Monitor::observe`] finds the agent outside that obstacle again (a
+    /// penetration at the sample itself is counted there instead). Obstacles farther than any motion of the step could
+    /// close (agent displacement plus the largest boundary speed times `dt`) are skipped.
+    pub fn observe_motion(&mut self, k: u64, t: f64, dt: f64, p0: &SVector<f64, D>, p1: &SVector<f64, D>) {
+        let travel = (p1 - p0).norm();
+        for (i, st) in self.states.iter().enumerate() {
+            let c0 = self.last[i];
+            if c0 < 0.0 {
+                continue; // already penetrating: counted by `observe`.
+            }
+            let s_max = st.semi_axes.max();
+            let rate_max = st.semi_axes_rate.abs().max();
+            let spin = st.angular_velocity.abs().max() * D as f64;
+            let boundary_speed = st.velocity.norm() + spin * s_max + rate_max;
+            if c0 > 2.0 * (travel + boundary_speed * dt) + 1e-9 {
+                continue;
+            }
+            match st.oracle_sweep(p0, p1, self.radius, dt) {
+                Ok(Sweep::Hit { toi, .. }) if toi < 1.0 => self.pending.push((t, k, i, toi)),
+                Ok(_) => {}
+                Err(_) => self.findings.oracle_errors += 1,
+            }
+        }
+    }
+
+    /// The name of obstacle `i`.
+    pub fn name(&self, i: usize) -> &str {
+        &self.obstacles[i].0
+    }
+}

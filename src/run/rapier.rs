@@ -1,0 +1,151 @@
+//! The Rapier backends, 2D (rapier2d-f64) and 3D (rapier3d-f64), from one template.
+//!
+//! The agent is a dynamic body carrying a ball collider of the agent's radius (a sensor, so
+//! that contact response is off and physics cannot hide a controller failure; its mass is the
+//! agent's, given as additional mass with a zero-density collider), rotations locked, no
+//! gravity, no damping. Each step it receives the force `m·u` (held over the step).
+//!
+//! Each obstacle (walls included) is a kinematic position-based body whose next pose
+//! `c(t+dt), Q(t+dt)` is set every step, with the exact [`Ellipse`](crate::oracle::ellipse::Ellipse)
+//! / [`Ellipsoid`](crate::oracle::ellipsoid::Ellipsoid) support-map collider, replaced every step
+//! by one with the semi-axes `s(t+dt)` when the obstacle deforms. These custom shapes answer
+//! Rapier's point queries exactly (parry's generic support-map projection is wrong inside flat
+//! shapes), so Rapier's intersection events are trustworthy and are compared with the oracle.
+//! A polygonal collider was not used: parry drops vertices of 1000:1 ellipses and builds no
+//! hull for needle ellipsoids (the walls are 1000:1).
+//!
+//! Rapier integrates with symplectic Euler, so its trajectory differs from the RK4 backend's by
+//! `O(dt)`; the tests bound the difference.
+
+/// Generates one backend for one dimension.
+macro_rules! rapier_backend {
+    ($(#[$doc:meta])* $name:ident, $rapier:ident, $d:literal, $shape:ty, $pose:path, $to_glam:path, $from_glam:path) => {
+        $(#[$doc])*
+        pub struct $name {
+            world: $rapier::prelude::PhysicsWorld,
+            agent: $rapier::prelude::RigidBodyHandle,
+            agent_collider: $rapier::prelude::ColliderHandle,
+            obstacles: Vec<(
+                crate::geometry::Obstacle<$d>,
+                $rapier::prelude::RigidBodyHandle,
+                $rapier::prelude::ColliderHandle,
+            )>,
+            mass: f64,
+        }
+
+        impl $name {
+            /// A Rapier world with the agent at `state` and the obstacles at t = 0.
+            pub fn new(
+                state: &crate::sim::ode::AgentState<$d>,
+                radius: f64,
+                mass: f64,
+                obstacles: &[(String, crate::geometry::Obstacle<$d>)],
+            ) -> Result<Self, (String, crate::oracle::OracleError)> {
+                use $rapier::prelude::*;
+                let mut world = PhysicsWorld::new();
+                world.gravity = Vector::ZERO;
+                let body = RigidBodyBuilder::dynamic()
+                    .translation($to_glam(&state.position))
+                    .linvel($to_glam(&state.velocity))
+                    .lock_rotations()
+                    .linear_damping(0.0)
+                    .gravity_scale(0.0)
+                    .can_sleep(false)
+                    .additional_mass(mass);
+                // A zero radius would make a degenerate ball: the sensor of a point agent is a
+                // ball of 1e-9 (far below every tolerance of the tests).
+                let collider = ColliderBuilder::ball(radius.max(1e-9))
+                    .sensor(true)
+                    .density(0.0)
+                    .active_collision_types(
+                        ActiveCollisionTypes::default() | ActiveCollisionTypes::DYNAMIC_KINEMATIC,
+                    );
+                let (agent, agent_collider) = world.insert(body, collider);
+                let mut handles = Vec::with_capacity(obstacles.len());
+                for (name, obstacle) in obstacles {
+                    let st = obstacle.at(0.0);
+                    let (shape, pose) = <$shape>::from_state(&st).map_err(|e| (name.clone(), e))?;
+                    let body = RigidBodyBuilder::kinematic_position_based().pose(pose);
+                    let collider = ColliderBuilder::new(SharedShape::new(shape)).active_collision_types(
+                        ActiveCollisionTypes::default() | ActiveCollisionTypes::DYNAMIC_KINEMATIC,
+                    );
+                    let (b, c) = world.insert(body, collider);
+                    handles.push((obstacle.clone(), b, c));
+                }
+                Ok(Self { world, agent, agent_collider, obstacles: handles, mass })
+            }
+        }
+
+        impl crate::run::stepper::Stepper<$d> for $name {
+            fn name(&self) -> &'static str {
+                "rapier"
+            }
+
+            fn step(
+                &mut self,
+                _controller: &mut dyn crate::sim::controller::Controller<$d>,
+                t: f64,
+                dt: f64,
+                _state: &crate::sim::ode::AgentState<$d>,
+                u: &nalgebra::SVector<f64, $d>,
+            ) -> Result<crate::sim::ode::AgentState<$d>, crate::field::FieldError> {
+                use $rapier::prelude::*;
+                let next = t + dt;
+                {
+                    let body = &mut self.world.bodies[self.agent];
+                    body.reset_forces(true);
+                    body.add_force($to_glam(&(u * self.mass)), true);
+                }
+                for (obstacle, body, collider) in &self.obstacles {
+                    let st = obstacle.at(next);
+                    if let Ok(pose) = $pose(&st.center, &st.rotation) {
+                        self.world.bodies[*body].set_next_kinematic_position(pose);
+                    }
+                    if obstacle.is_deforming() {
+                        if let Ok((shape, _)) = <$shape>::from_state(&st) {
+                            self.world.colliders[*collider].set_shape(SharedShape::new(shape));
+                        }
+                    }
+                }
+                self.world.integration_parameters.dt = dt;
+                self.world.step();
+                let body = &self.world.bodies[self.agent];
+                Ok(crate::sim::ode::AgentState {
+                    position: $from_glam(body.translation()),
+                    velocity: $from_glam(body.linvel()),
+                })
+            }
+
+            fn engine_intersection(&self) -> Option<bool> {
+                Some(
+                    self.world
+                        .narrow_phase
+                        .intersection_pairs_with(self.agent_collider)
+                        .any(|(_, _, hit)| hit),
+                )
+            }
+        }
+    };
+}
+
+rapier_backend!(
+    /// The 2D Rapier backend (rapier2d-f64): see the module documentation.
+    Rapier2d,
+    rapier2d_f64,
+    2,
+    crate::oracle::ellipse::Ellipse,
+    crate::convert::pose2,
+    crate::convert::vec2_to_glam,
+    crate::convert::vec2_from_glam
+);
+
+rapier_backend!(
+    /// The 3D Rapier backend (rapier3d-f64): see the module documentation.
+    Rapier3d,
+    rapier3d_f64,
+    3,
+    crate::oracle::ellipsoid::Ellipsoid,
+    crate::convert::pose3,
+    crate::convert::vec3_to_glam,
+    crate::convert::vec3_from_glam
+);

@@ -1,0 +1,48 @@
+//! From a typed world to the CAVF controller and the list of obstacles the oracle watches.
+
+use crate::control::Cavf;
+use crate::field::walls::walls_from_box;
+use crate::field::{FieldParams, ObstacleField, Scene};
+use crate::geometry::Obstacle;
+use crate::world::World;
+
+use super::error::RunError;
+
+/// The controller of a world and every obstacle of it, walls included, with their names
+/// (walls are named `wall[k]`, in the order of [`walls_from_box`]).
+pub struct Setup<const D: usize> {
+    /// The CAVF controller (paper, sections "CAFV design" and "Control Law").
+    pub controller: Cavf<D>,
+    /// Every obstacle the agent must avoid: the world's, then the walls of its bounds.
+    pub obstacles: Vec<(String, Obstacle<D>)>,
+}
+
+/// Builds the controller and the obstacle list of `world`. Walls take the world's field
+/// parameters (`d_i`, `a_i`, `b_i`).
+pub fn setup<const D: usize>(world: &World<D>) -> Result<Setup<D>, RunError> {
+    let err = |source| RunError::Setup { world: world.name.clone(), source };
+    let f = &world.field;
+    let params = FieldParams::new(f.d_i, f.a_i, f.b_i, f.p).map_err(err)?;
+    let mut obstacles: Vec<(String, Obstacle<D>)> =
+        world.obstacles.iter().map(|o| (o.name.clone(), o.obstacle.clone())).collect();
+    let mut fields: Vec<ObstacleField<D>> = world
+        .obstacles
+        .iter()
+        .map(|o| ObstacleField::new(o.obstacle.clone(), &params).with_influence(o.effective_d_i(f), o.effective_a_i(f)))
+        .collect();
+    if let Some(b) = &world.bounds {
+        let walls = walls_from_box(&b.min, &b.max, world.time.duration).map_err(err)?;
+        for (k, w) in walls.into_iter().enumerate() {
+            fields.push(ObstacleField::new(w.clone(), &params));
+            obstacles.push((format!("wall[{k}]"), w));
+        }
+    }
+    let scene = Scene::new(world.goal, f.p, fields)
+        .and_then(|s| s.with_agent_radius(world.agent.radius))
+        .and_then(|s| s.with_max_input(world.agent.max_input))
+        .map_err(err)?;
+    let controller = Cavf::new(scene, world.control.kp, world.control.kv)
+        .and_then(|c| c.with_gradient_step(world.control.gradient_step))
+        .map_err(err)?;
+    Ok(Setup { controller, obstacles })
+}

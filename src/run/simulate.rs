@@ -1,0 +1,270 @@
+//! The simulation loop: a world, a backend and the oracle, to a report and a trajectory.
+
+use std::time::Instant;
+
+use nalgebra::SVector;
+
+use super::error::RunError;
+use super::monitor::{Findings, Monitor};
+use super::ode::OdeStepper;
+use super::rapier::{Rapier2d, Rapier3d};
+use super::setup::setup;
+use super::stepper::Stepper;
+use crate::geometry::{Obstacle, ObstacleState};
+use crate::oracle::Oracle;
+use crate::output::{Report, Sample, Verdict};
+use crate::sim::controller::Controller;
+use crate::sim::ode::AgentState;
+use crate::world::{AnyWorld, World};
+
+/// Which physics advances the agent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BackendKind {
+    /// Rapier (rapier2d-f64 / rapier3d-f64): force `m·u` on a dynamic body, kinematic obstacles.
+    #[default]
+    Rapier,
+    /// The plain RK4 integrator of the closed loop.
+    Ode,
+}
+
+impl BackendKind {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Rapier => "rapier",
+            BackendKind::Ode => "ode",
+        }
+    }
+}
+
+/// Options of a run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// The backend.
+    pub backend: BackendKind,
+}
+
+/// Where the time of a run went (seconds of wall time).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timing {
+    /// Controller evaluations (field, gradient, law).
+    pub controller_s: f64,
+    /// The oracle's checks.
+    pub oracle_s: f64,
+    /// The backend's steps (Rapier's pipeline, or RK4 with its extra controller stages).
+    pub physics_s: f64,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug)]
+pub struct RunOutcome<const D: usize> {
+    /// The report (design.md, "Outputs").
+    pub report: Report,
+    /// One sample per step, t = 0 included.
+    pub samples: Vec<Sample<D>>,
+    /// Every obstacle, walls included, with its name.
+    pub obstacles: Vec<(String, Obstacle<D>)>,
+    /// What the oracle found, in detail.
+    pub findings: Findings,
+    /// The control effort `∫‖u‖² dt` (rectangle rule over the steps).
+    pub control_effort: f64,
+    /// Where the time went.
+    pub timing: Timing,
+}
+
+/// A run of a 2D or 3D world.
+#[derive(Clone, Debug)]
+pub enum AnyOutcome {
+    /// A 2D run.
+    Two(RunOutcome<2>),
+    /// A 3D run.
+    Three(RunOutcome<3>),
+}
+
+impl AnyOutcome {
+    /// The report of the run.
+    pub fn report(&self) -> &Report {
+        match self {
+            AnyOutcome::Two(o) => &o.report,
+            AnyOutcome::Three(o) => &o.report,
+        }
+    }
+}
+
+/// Runs a world with the chosen backend, the oracle watching every step.
+pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunError> {
+    match world {
+        AnyWorld::Two(w) => {
+            let stepper: Box<dyn Stepper<2>> = match options.backend {
+                BackendKind::Ode => Box::new(OdeStepper),
+                BackendKind::Rapier => Box::new(rapier_2d(w)?),
+            };
+            run_typed(w, stepper).map(AnyOutcome::Two)
+        }
+        AnyWorld::Three(w) => {
+            let stepper: Box<dyn Stepper<3>> = match options.backend {
+                BackendKind::Ode => Box::new(OdeStepper),
+                BackendKind::Rapier => Box::new(rapier_3d(w)?),
+            };
+            run_typed(w, stepper).map(AnyOutcome::Three)
+        }
+    }
+}
+
+fn initial<const D: usize>(w: &World<D>) -> AgentState<D> {
+    AgentState { position: w.agent.position, velocity: w.agent.velocity }
+}
+
+fn rapier_2d(w: &World<2>) -> Result<Rapier2d, RunError> {
+    let obstacles = setup(w)?.obstacles;
+    Rapier2d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles)
+        .map_err(|(obstacle, source)| RunError::Shape { world: w.name.clone(), obstacle, source })
+}
+
+fn rapier_3d(w: &World<3>) -> Result<Rapier3d, RunError> {
+    let obstacles = setup(w)?.obstacles;
+    Rapier3d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles)
+        .map_err(|(obstacle, source)| RunError::Shape { world: w.name.clone(), obstacle, source })
+}
+
+fn finite<const D: usize>(v: &SVector<f64, D>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Runs a typed world through `stepper`: at each step k (time t = k·dt) the controller gives
+/// `u(t, P, V)`, the oracle checks the agent at t, and the backend advances to t + dt; the run
+/// stops when the agent is within the goal tolerance, at the end of the duration, or at a
+/// numerical failure (reported in `failures`, never a panic).
+pub fn run_typed<const D: usize>(world: &World<D>, mut stepper: Box<dyn Stepper<D>>) -> Result<RunOutcome<D>, RunError>
+where
+    ObstacleState<D>: Oracle<D>,
+{
+    let started = Instant::now();
+    let s = setup(world)?;
+    let mut controller = s.controller;
+    let mut monitor = Monitor::new(s.obstacles, world.agent.radius, world.bounds);
+    let dt = world.time.dt;
+    let steps = world.time.steps();
+    let mut state = initial(world);
+    let mut samples = Vec::with_capacity(steps as usize + 1);
+    let mut timing = Timing::default();
+    let mut failures = Vec::new();
+    let (mut reached, mut time_to_goal) = (false, None);
+    let (mut max_u, mut saturated, mut effort, mut path) = (0.0f64, 0u64, 0.0, 0.0);
+    let mut engine = None;
+    let mut done_steps = 0;
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let clock = Instant::now();
+        let clearance = monitor.observe(k, t, &state.position, engine);
+        let after_oracle = Instant::now();
+        timing.oracle_s += (after_oracle - clock).as_secs_f64();
+        let out = controller.control(t, &state.position, &state.velocity);
+        timing.controller_s += after_oracle.elapsed().as_secs_f64();
+        let out = match out {
+            Ok(o) if finite(&o.u) => o,
+            Ok(o) => {
+                failures.push(format!("numerical failure at t = {t} (step {k}): non-finite control {:?}", o.u.as_slice()));
+                samples.push(Sample { t, position: state.position, velocity: state.velocity, control: SVector::zeros(), clearance });
+                break;
+            }
+            Err(e) => {
+                failures.push(format!("numerical failure at t = {t} (step {k}): {e}"));
+                samples.push(Sample { t, position: state.position, velocity: state.velocity, control: SVector::zeros(), clearance });
+                break;
+            }
+        };
+        samples.push(Sample { t, position: state.position, velocity: state.velocity, control: out.u, clearance });
+        max_u = max_u.max(out.u.norm());
+        if out.saturated {
+            saturated += 1;
+        }
+        if (state.position - world.goal).norm() <= world.goal_tolerance {
+            reached = true;
+            time_to_goal = Some(t);
+            break;
+        }
+        if k == steps {
+            break;
+        }
+        let clock = Instant::now();
+        let next = stepper.step(&mut controller, t, dt, &state, &out.u);
+        timing.physics_s += clock.elapsed().as_secs_f64();
+        let next = match next {
+            Ok(n) if finite(&n.position) && finite(&n.velocity) => n,
+            Ok(_) => {
+                failures.push(format!("numerical failure at t = {t} (step {k}): non-finite state after the step"));
+                break;
+            }
+            Err(e) => {
+                failures.push(format!("numerical failure at t = {t} (step {k}): {e}"));
+                break;
+            }
+        };
+        let clock = Instant::now();
+        monitor.observe_motion(k, t, dt, &state.position, &next.position);
+        timing.oracle_s += clock.elapsed().as_secs_f64();
+        engine = stepper.engine_intersection();
+        effort += out.u.norm_squared() * dt;
+        path += (next.position - state.position).norm();
+        state = next;
+        done_steps = k + 1;
+    }
+    let f = monitor.findings.clone();
+    let name = |i: usize| monitor.name(i).to_string();
+    if let Some((t, k, i, depth)) = f.first_penetration {
+        failures.push(format!("first penetration: {} at t = {t} (step {k}), depth {depth:.3e}", name(i)));
+    }
+    if let Some((t, k, i, toi)) = f.first_swept {
+        failures.push(format!(
+            "first swept violation: {} during the step from t = {t} (step {k}), at {toi:.3} of the step",
+            name(i)
+        ));
+    }
+    if f.crosscheck_violations > 0 {
+        failures.push(format!(
+            "closest-point cross-check: the analytic distance left GJK's certified interval {} times",
+            f.crosscheck_violations
+        ));
+    }
+    if f.oracle_errors > 0 {
+        failures.push(format!("the oracle failed to answer {} queries", f.oracle_errors));
+    }
+    let mut report = Report {
+        world: world.name.clone(),
+        dimension: D,
+        backend: stepper.name().to_string(),
+        steps: done_steps,
+        dt,
+        duration: world.time.duration,
+        reached_goal: reached,
+        time_to_goal,
+        final_distance: (state.position - world.goal).norm(),
+        min_clearance: f.min_clearance.map(|(c, _)| c),
+        min_clearance_obstacle: f.min_clearance.map(|(_, i)| name(i)),
+        penetration_steps: f.penetration_steps,
+        max_penetration_depth: f.max_penetration_depth,
+        first_penetration_time: f.first_penetration.map(|(t, ..)| t),
+        swept_violations: f.swept_violations,
+        left_bounds_steps: f.left_bounds_steps,
+        closest_point_max_discrepancy: f.closest_point_max_discrepancy,
+        rapier_intersection_steps: stepper.engine_intersection().map(|_| f.engine_intersection_steps),
+        max_input_norm: max_u,
+        saturated_steps: saturated,
+        path_length: path,
+        wall_time_s: 0.0,
+        verdict: Verdict::Fail,
+        failures,
+    };
+    // The cross-check's tolerance is the oracle's own accuracy: the widest certified interval.
+    report.judge(f.closest_point_tolerance + 1e-12);
+    report.wall_time_s = started.elapsed().as_secs_f64();
+    Ok(RunOutcome {
+        report,
+        samples,
+        obstacles: monitor.obstacles().to_vec(),
+        findings: f,
+        control_effort: effort,
+        timing,
+    })
+}

@@ -1,0 +1,31 @@
+//! The interface between the simulation loop and a physics backend.
+
+use nalgebra::SVector;
+
+use crate::field::FieldError;
+use crate::sim::controller::Controller;
+use crate::sim::ode::AgentState;
+
+/// Advances the agent by one step of the loop.
+///
+/// The loop evaluates the controller once at the start of each step (`u`, at time `t`); a
+/// backend applies it (Rapier: the force `m·u` held over the step) or integrates the closed
+/// loop itself (RK4: the controller again at the intermediate stages).
+pub trait Stepper<const D: usize> {
+    /// A short name for reports (`"rapier"`, `"ode"`).
+    fn name(&self) -> &'static str;
+
+    /// The agent's state at `t + dt`, from `state` at `t` with the control `u` computed at `t`.
+    fn step(
+        &mut self,
+        controller: &mut dyn Controller<D>,
+        t: f64,
+        dt: f64,
+        state: &AgentState<D>,
+        u: &SVector<f64, D>,
+    ) -> Result<AgentState<D>, FieldError>;
+
+    /// Whether the physics engine itself reports the agent intersecting an obstacle after the
+    /// last step (`None` for a backend without collision detection).
+    fn engine_intersection(&self) -> Option<bool>;
+}
