@@ -102,7 +102,7 @@ impl<const D: usize> Obstacle<D> {
         for s in semi_axes.iter_mut() {
             *s = s.max(f64::MIN_POSITIVE.sqrt());
         }
-        let rotation = if self.angular_velocity == SMatrix::zeros() {
+        let rotation = if self.angular_velocity == SMatrix::<f64, D, D>::zeros() {
             self.orientation
         } else {
             exp_skew(&(self.angular_velocity * t)) * self.orientation
