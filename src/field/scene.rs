@@ -1,0 +1,226 @@
+//! A scene: a goal, obstacles with their parameters, the agent radius, the modulation exponent
+//! and an optional input bound; it evaluates the complete field
+//! `h(P, t) = Σ_i w_i(P) h_i(P, t)` (paper, eq. hmult; design.md).
+
+use nalgebra::SVector;
+
+use super::destination::Destination;
+use super::error::{FieldError, all_finite, check};
+use super::obstacle_field::{ObstacleField, ObstacleTerm};
+use super::params::FieldParams;
+use super::routine::ProjectionRoutine;
+use super::walls::walls_from_box;
+use super::weights::WeightedSum;
+use crate::geometry::Obstacle;
+
+/// The goal, the obstacles and the field's global parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene<const D: usize> {
+    /// The goal `Pf`.
+    pub goal: SVector<f64, D>,
+    /// The obstacles (walls of a bounded domain included), each with its `d_i`, `a_i`, `b_i`.
+    pub obstacles: Vec<ObstacleField<D>>,
+    /// Agent radius `r ≥ 0`: distances are clearances `d − r` (design.md, "Distance").
+    pub agent_radius: f64,
+    /// Modulation exponent `p ∈ [0, 1)`.
+    pub p: f64,
+    /// Input bound `ū > 0` (`None`: unbounded). It inflates the obstacles (design.md,
+    /// "Bounded input"); the saturation of `u` is the control law's.
+    pub max_input: Option<f64>,
+    /// The closest-point routine (default: the fast one).
+    pub routine: ProjectionRoutine,
+}
+
+/// The field with the weights and terms of every obstacle (for tests and diagnostics; this
+/// allocates, [`Scene::field`] does not).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldEvaluation<const D: usize> {
+    /// `h = Σ w_i h_i`, the same value as [`Scene::field`].
+    pub h: SVector<f64, D>,
+    /// The destination field `h_f` at the point.
+    pub h_f: SVector<f64, D>,
+    /// `w_i`, in the order of the obstacles.
+    pub weights: Vec<f64>,
+    /// The terms `h_i` with their distances, `γ`, `β`, ...
+    pub terms: Vec<ObstacleTerm<D>>,
+}
+
+impl<const D: usize> Scene<D> {
+    /// A scene with point agent and unbounded input; validates everything.
+    pub fn new(
+        goal: SVector<f64, D>,
+        p: f64,
+        obstacles: Vec<ObstacleField<D>>,
+    ) -> Result<Self, FieldError> {
+        let scene = Self {
+            goal,
+            obstacles,
+            agent_radius: 0.0,
+            p,
+            max_input: None,
+            routine: ProjectionRoutine::Fast,
+        };
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// A scene whose obstacles all take `params` (`d_i`, `a_i`, `b_i`, and `p`).
+    pub fn from_obstacles(
+        goal: SVector<f64, D>,
+        params: &FieldParams,
+        obstacles: impl IntoIterator<Item = Obstacle<D>>,
+    ) -> Result<Self, FieldError> {
+        params.validate()?;
+        let obstacles = obstacles
+            .into_iter()
+            .map(|o| ObstacleField::new(o, params))
+            .collect();
+        Self::new(goal, params.p, obstacles)
+    }
+
+    /// Sets the agent radius `r ≥ 0`.
+    pub fn with_agent_radius(mut self, agent_radius: f64) -> Result<Self, FieldError> {
+        check(
+            "agent radius",
+            agent_radius,
+            agent_radius >= 0.0,
+            "the agent radius must be non-negative",
+        )?;
+        self.agent_radius = agent_radius;
+        Ok(self)
+    }
+
+    /// Sets the input bound `ū > 0` (`None`: unbounded).
+    pub fn with_max_input(mut self, max_input: Option<f64>) -> Result<Self, FieldError> {
+        if let Some(u) = max_input {
+            check("max input", u, u > 0.0, "the input bound must be positive")?;
+        }
+        self.max_input = max_input;
+        Ok(self)
+    }
+
+    /// Chooses the closest-point routine.
+    pub fn with_routine(mut self, routine: ProjectionRoutine) -> Self {
+        self.routine = routine;
+        self
+    }
+
+    /// Adds the walls of the box `{min, max}` ([`walls_from_box`]) with the parameters
+    /// `params` (its `d_i`, `a_i`, `b_i`), valid over `[0, t_end]`.
+    pub fn add_box_walls(
+        &mut self,
+        min: &SVector<f64, D>,
+        max: &SVector<f64, D>,
+        params: &FieldParams,
+        t_end: f64,
+    ) -> Result<(), FieldError> {
+        params.validate()?;
+        let walls = walls_from_box(min, max, t_end)?;
+        self.obstacles
+            .extend(walls.into_iter().map(|w| ObstacleField::new(w, params)));
+        Ok(())
+    }
+
+    /// Checks the goal, `p`, `r`, `ū` and every obstacle's parameters.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        if !all_finite(self.goal.as_slice()) {
+            return Err(FieldError::InvalidParameter {
+                what: "goal",
+                value: f64::NAN,
+                reason: "the goal must be finite",
+            });
+        }
+        check(
+            "p",
+            self.p,
+            (0.0..1.0).contains(&self.p),
+            "the modulation exponent must lie in [0, 1)",
+        )?;
+        check(
+            "agent radius",
+            self.agent_radius,
+            self.agent_radius >= 0.0,
+            "the agent radius must be non-negative",
+        )?;
+        if let Some(u) = self.max_input {
+            check("max input", u, u > 0.0, "the input bound must be positive")?;
+        }
+        self.obstacles.iter().try_for_each(|o| o.validate())
+    }
+
+    /// The smallest influence distance `d_i` of the obstacles (`None` without obstacles).
+    pub fn min_influence(&self) -> Option<f64> {
+        self.obstacles.iter().map(|o| o.d_i).reduce(f64::min)
+    }
+
+    /// The field `h(P, t) = Σ w_i h_i` at `position` and time `t`; `velocity` enters the
+    /// inflation only (bounded input). O(M), no allocation. Errors if the result is not finite.
+    #[inline]
+    pub fn field(
+        &self,
+        t: f64,
+        position: &SVector<f64, D>,
+        velocity: &SVector<f64, D>,
+    ) -> Result<SVector<f64, D>, FieldError> {
+        let (h, _, _) = self.accumulate(t, position, velocity, |_, _| {});
+        finite(h, t)
+    }
+
+    /// As [`Scene::field`], also returning the weights and the term of every obstacle.
+    pub fn field_with_weights(
+        &self,
+        t: f64,
+        position: &SVector<f64, D>,
+        velocity: &SVector<f64, D>,
+    ) -> Result<FieldEvaluation<D>, FieldError> {
+        let mut terms = Vec::with_capacity(self.obstacles.len());
+        let (h, acc, dest) = self.accumulate(t, position, velocity, |_, term| terms.push(*term));
+        let weights = terms
+            .iter()
+            .map(|term| acc.weight_of(term.distance))
+            .collect();
+        Ok(FieldEvaluation {
+            h: finite(h, t)?,
+            h_f: dest.h_f,
+            weights,
+            terms,
+        })
+    }
+
+    /// The one pass over the obstacles; `visit` sees every term.
+    #[inline]
+    fn accumulate(
+        &self,
+        t: f64,
+        position: &SVector<f64, D>,
+        velocity: &SVector<f64, D>,
+        mut visit: impl FnMut(usize, &ObstacleTerm<D>),
+    ) -> (SVector<f64, D>, WeightedSum<D>, Destination<D>) {
+        let dest = Destination::new(&self.goal, position, self.p);
+        let mut acc = WeightedSum::new();
+        for (i, obstacle) in self.obstacles.iter().enumerate() {
+            let term = obstacle.term(
+                t,
+                position,
+                velocity,
+                &dest,
+                self.agent_radius,
+                self.max_input,
+                self.routine,
+            );
+            visit(i, &term);
+            acc.add(term.distance, term.in_influence.then_some(&term.h));
+        }
+        (acc.finish(&dest.h_f), acc, dest)
+    }
+}
+
+/// `h` if all its components are finite, else [`FieldError::NonFinite`].
+#[inline]
+fn finite<const D: usize>(h: SVector<f64, D>, t: f64) -> Result<SVector<f64, D>, FieldError> {
+    if all_finite(h.as_slice()) {
+        Ok(h)
+    } else {
+        Err(FieldError::NonFinite { what: "field", t })
+    }
+}

@@ -1,0 +1,13 @@
+//! Running a controller without Rapier.
+//!
+//! - [`controller`]: the [`Controller`] trait that every backend calls once per step.
+//! - [`ode`]: fixed-step RK4 on the closed loop, [`rk4_step`] and [`simulate`].
+//! - [`clearance`]: the agent's clearance to a set of obstacles.
+
+pub mod clearance;
+pub mod controller;
+pub mod ode;
+
+pub use clearance::clearance;
+pub use controller::{ControlOutput, Controller};
+pub use ode::{AgentState, Sample, SimOptions, SimResult, rk4_step, simulate};
