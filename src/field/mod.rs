@@ -6,10 +6,10 @@
 //! - [`sigmoid`]: `γ` and `β` with exact limits.
 //! - [`rotation`]: the rotation `R_i` in the plane of `Pf − Po` and `n̂`.
 //! - [`destination`]: `h_f = ‖Pf−P‖^(−p)(Pf−P)` and the goal quantities.
-//! - [`inflation`]: the inflation `V_r²/(2ū)` of a bounded input.
+//! - [`inflation`](mod@inflation): the inflation `V_r²/(2ū)` of a bounded input.
 //! - [`obstacle_field`]: the field `h_i` of one obstacle (with `γ V_b⁺`).
 //! - [`routine`]: the choice of closest-point routine.
-//! - [`weights`]: the O(M) distance weights of several obstacles.
+//! - [`weights`](mod@weights): the O(M) distance weights of several obstacles.
 //! - [`walls`]: a box as flat-ellipse (ellipsoid) walls.
 //! - [`scene`]: the complete field `h = Σ w_i h_i`.
 //! - [`error`]: what can go wrong.

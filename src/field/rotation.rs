@@ -98,13 +98,14 @@ impl<const D: usize> FieldRotation<D> {
 
     /// The rotation by `alpha` from the unit vector `g` toward the unit vector `u ⊥ g`.
     pub fn from_plane(g: SVector<f64, D>, u: SVector<f64, D>, alpha: f64) -> Self {
-        let (sin, half) = (alpha.sin(), (0.5 * alpha).sin());
+        // One sin_cos: sin α = 2 sin(α/2) cos(α/2), cos α − 1 = −2 sin²(α/2).
+        let (half_sin, half_cos) = (0.5 * alpha).sin_cos();
         Self {
             g,
             u,
             alpha,
-            sin,
-            cos_m1: -2.0 * half * half,
+            sin: 2.0 * half_sin * half_cos,
+            cos_m1: -2.0 * half_sin * half_sin,
         }
     }
 

@@ -2,7 +2,7 @@
 //!
 //! - [`controller`]: the [`Controller`] trait that every backend calls once per step.
 //! - [`ode`]: fixed-step RK4 on the closed loop, [`rk4_step`] and [`simulate`].
-//! - [`clearance`]: the agent's clearance to a set of obstacles.
+//! - [`clearance`](mod@clearance): the agent's clearance to a set of obstacles.
 
 pub mod clearance;
 pub mod controller;
