@@ -180,7 +180,7 @@ fn directional_and_jacobian_gradients_give_the_same_trajectory() {
         let mut jac = Cavf::new(scene, KP, KV)
             .unwrap()
             .with_gradient_mode(GradientMode::Jacobian);
-        let a = run(&mut dir, &[ellipse.clone()], start, duration);
+        let a = run(&mut dir, std::slice::from_ref(&ellipse), start, duration);
         let b = run(&mut jac, &[ellipse], start, duration);
         check(&b, &goal);
         let deviation = a
@@ -210,7 +210,7 @@ fn time_derivative_option() {
             .unwrap()
             .with_time_derivative(true, None)
             .unwrap();
-        let r = run(&mut cavf, &[ellipse.clone()], start, duration);
+        let r = run(&mut cavf, std::slice::from_ref(&ellipse), start, duration);
         summary(&format!("{name} with dh/dt"), &r);
         check(&r, &goal);
         if name == "single_ellipse" {
@@ -253,7 +253,7 @@ fn bounded_input_is_respected() {
                 .with_max_input(Some(u_bar))
                 .unwrap();
             let mut cavf = Cavf::new(scene, KP, KV).unwrap();
-            let r = run(&mut cavf, &[ellipse.clone()], start, duration);
+            let r = run(&mut cavf, std::slice::from_ref(&ellipse), start, duration);
             summary(&format!("{name} ū = {u_bar}"), &r);
             check(&r, &goal);
             for s in &r.samples {

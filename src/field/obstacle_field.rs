@@ -84,6 +84,7 @@ impl<const D: usize> ObstacleField<D> {
     /// position), agent radius `agent_radius`, input bound `max_input` and closest-point
     /// routine `routine`.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn term(
         &self,
         t: f64,
@@ -103,7 +104,9 @@ impl<const D: usize> ObstacleField<D> {
         let sigmoid = Sigmoid::at(distance, self.d_i, self.a_i, self.b_i);
         // `!(d < d_i)` rather than `d >= d_i`: a NaN distance goes to the full formula and
         // surfaces as a NaN field, reported by the scene.
-        if !(distance < self.d_i) {
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let beyond = !(distance < self.d_i);
+        if beyond {
             return ObstacleTerm {
                 h: dest.h_f,
                 distance,

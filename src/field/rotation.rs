@@ -65,7 +65,7 @@ impl<const D: usize> FieldRotation<D> {
     #[inline]
     pub fn new(g: &SVector<f64, D>, n: &SVector<f64, D>, beta: f64) -> Self {
         let gn = g.norm();
-        if beta == 0.0 || !(gn > 0.0) || D < 2 {
+        if beta == 0.0 || gn == 0.0 || gn.is_nan() || D < 2 {
             return Self::identity();
         }
         let g = g / gn;

@@ -162,7 +162,7 @@ impl<const D: usize> Scene<D> {
         position: &SVector<f64, D>,
         velocity: &SVector<f64, D>,
     ) -> Result<SVector<f64, D>, FieldError> {
-        let (h, _, _) = self.accumulate(t, position, velocity, |_, _| {});
+        let (h, _, _) = self.accumulate(t, position, velocity, |_| {});
         finite(h, t)
     }
 
@@ -174,7 +174,7 @@ impl<const D: usize> Scene<D> {
         velocity: &SVector<f64, D>,
     ) -> Result<FieldEvaluation<D>, FieldError> {
         let mut terms = Vec::with_capacity(self.obstacles.len());
-        let (h, acc, dest) = self.accumulate(t, position, velocity, |_, term| terms.push(*term));
+        let (h, acc, dest) = self.accumulate(t, position, velocity, |term| terms.push(*term));
         let weights = terms
             .iter()
             .map(|term| acc.weight_of(term.distance))
@@ -194,11 +194,11 @@ impl<const D: usize> Scene<D> {
         t: f64,
         position: &SVector<f64, D>,
         velocity: &SVector<f64, D>,
-        mut visit: impl FnMut(usize, &ObstacleTerm<D>),
+        mut visit: impl FnMut(&ObstacleTerm<D>),
     ) -> (SVector<f64, D>, WeightedSum<D>, Destination<D>) {
         let dest = Destination::new(&self.goal, position, self.p);
         let mut acc = WeightedSum::new();
-        for (i, obstacle) in self.obstacles.iter().enumerate() {
+        for obstacle in &self.obstacles {
             let term = obstacle.term(
                 t,
                 position,
@@ -208,7 +208,7 @@ impl<const D: usize> Scene<D> {
                 self.max_input,
                 self.routine,
             );
-            visit(i, &term);
+            visit(&term);
             acc.add(term.distance, term.in_influence.then_some(&term.h));
         }
         (acc.finish(&dest.h_f), acc, dest)

@@ -143,8 +143,8 @@ mod tests {
         weights(&d, &mut w);
         let prod_except = |i: usize| -> f64 { (0..4).filter(|&j| j != i).map(|j| d[j]).product() };
         let total: f64 = (0..4).map(prod_except).sum();
-        for i in 0..4 {
-            assert!((w[i] - prod_except(i) / total).abs() < 1e-15);
+        for (i, wi) in w.iter().enumerate() {
+            assert!((wi - prod_except(i) / total).abs() < 1e-15);
         }
     }
 
