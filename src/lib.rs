@@ -7,11 +7,26 @@
 //! Layers (each depends only on those above it):
 //! - [`geometry`] — the core geometry (nalgebra only): closest points on ellipses/ellipsoids,
 //!   the obstacle model and boundary velocities.
+//! - [`field`] — the collision-avoidance vector field `h` (nalgebra and geometry only).
+//! - [`sim`] — the controller interface and a plain RK4 closed-loop integrator.
+//! - [`control`] — the control law `u = kp (h − V) + kv (∇h) V` with bounded input (implements
+//!   the controller interface of [`sim`]).
+//! - [`convert`] — the one place where nalgebra meets glam (rapier 0.36 / parry 0.31).
+//! - [`oracle`] — the independent collision oracle: parry's GJK on exact support maps.
 //! - [`world`] — world files (JSON): parsing, validation, typed worlds, the paper's scenarios.
 //! - [`output`] — trajectory CSV, report JSON and SVG figures, written atomically.
+//! - [`run`] — the simulation loop, its Rapier and RK4 backends, and the per-step oracle.
+//! - [`cli`] — the `cavf` command line.
 
 #![warn(missing_docs)]
 
+pub mod cli;
+pub mod control;
+pub mod convert;
+pub mod field;
 pub mod geometry;
+pub mod oracle;
 pub mod output;
+pub mod run;
+pub mod sim;
 pub mod world;
