@@ -10,7 +10,7 @@ use crate::output::{
     FieldView, Scene, plot_convergence, plot_field_2d, plot_path_2d, plot_projections_3d, snapshot_times,
     write_report, write_trajectory,
 };
-use crate::run::{AnyOutcome, RunOptions, RunOutcome, run};
+use crate::run::{AnyOutcome, RunOptions, RunOutcome};
 use crate::world::AnyWorld;
 
 /// Runs one world, prints the summary, writes the outputs if `--out` is given; exit code 1 if
@@ -31,7 +31,7 @@ pub fn run(args: &RunArgs) -> Result<i32, CliError> {
 }
 
 fn run_world(world: &AnyWorld, args: &RunArgs) -> Result<AnyOutcome, CliError> {
-    run(world, &RunOptions { backend: args.backend.into() }).map_err(|e| CliError::input(e.to_string()))
+    crate::run::run(world, &RunOptions { backend: args.backend.into() }).map_err(|e| CliError::input(e.to_string()))
 }
 
 fn io(e: impl std::fmt::Display) -> CliError {

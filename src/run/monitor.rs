@@ -191,6 +191,11 @@ where
         }
     }
 
+    /// The obstacle nearest to the agent at the last observed time.
+    pub fn nearest(&self) -> Option<usize> {
+        (0..self.last.len()).min_by(|&a, &b| self.last[a].total_cmp(&self.last[b]))
+    }
+
     /// The name of obstacle `i`.
     pub fn name(&self, i: usize) -> &str {
         &self.obstacles[i].0

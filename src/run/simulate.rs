@@ -212,6 +212,16 @@ where
     }
     let f = monitor.findings.clone();
     let name = |i: usize| monitor.name(i).to_string();
+    if !reached && failures.is_empty() {
+        let last = samples.last().map_or(f64::INFINITY, |s| s.clearance);
+        let nearest = monitor.nearest().map_or("none".to_string(), name);
+        failures.push(format!(
+            "timeout: at t = {} the agent is at {:?}, speed {:.3e}, nearest obstacle {nearest} at clearance {last:.3e}",
+            done_steps as f64 * dt,
+            state.position.as_slice(),
+            state.velocity.norm()
+        ));
+    }
     if let Some((t, k, i, depth)) = f.first_penetration {
         failures.push(format!("first penetration: {} at t = {t} (step {k}), depth {depth:.3e}", name(i)));
     }

@@ -1,0 +1,157 @@
+//! Every built-in world through both backends (Rapier and RK4) under the oracle: the verdict
+//! the physics gives it, agreement of the two backends, determinism, and the oracle catching
+//! a tunnel-through between two steps.
+
+use cavf::output::Verdict;
+use cavf::run::{AnyOutcome, BackendKind, RunOptions, run};
+use cavf::world::{AnyWorld, builtin, builtin_worlds, parse_world};
+
+fn world(name: &str) -> AnyWorld {
+    parse_world(name, builtin(name).unwrap()).unwrap().validate(name).unwrap()
+}
+
+fn run_with(w: &AnyWorld, backend: BackendKind) -> AnyOutcome {
+    run(w, &RunOptions { backend }).unwrap()
+}
+
+/// Largest distance between the two backends' positions at the same times (common prefix).
+fn max_gap(a: &AnyOutcome, b: &AnyOutcome) -> f64 {
+    fn gap<const D: usize>(x: &[cavf::output::Sample<D>], y: &[cavf::output::Sample<D>]) -> f64 {
+        x.iter().zip(y).map(|(p, q)| (p.position - q.position).norm()).fold(0.0, f64::max)
+    }
+    match (a, b) {
+        (AnyOutcome::Two(x), AnyOutcome::Two(y)) => gap(&x.samples, &y.samples),
+        (AnyOutcome::Three(x), AnyOutcome::Three(y)) => gap(&x.samples, &y.samples),
+        _ => panic!("dimension mismatch"),
+    }
+}
+
+/// Start-to-goal distance: the length scale of a world.
+fn scale(w: &AnyWorld) -> f64 {
+    match w {
+        AnyWorld::Two(w) => (w.goal - w.agent.position).norm(),
+        AnyWorld::Three(w) => (w.goal - w.agent.position).norm(),
+    }
+}
+
+/// The worlds the paper's law fails, as the physics gives it (not tuned, not hidden): the
+/// agent is deflected over the square of four flat ellipses, meets its left wall, and slides
+/// back along it to the point straight behind the wall on the start–goal axis, where it
+/// stalls. On a boundary β = 0 so `R = I`, γ = 1, and `h = ‖Pf−P‖^(−p)(‖Pf−P‖ n̂ + Pf − P)`:
+/// the normal part is cancelled and the tangential part of `Pf − P` points to the wall point
+/// whose normal passes through the goal — a stable equilibrium of the field on a flat wall
+/// (the paper's convergence argument does not exclude it). The agent touches (clearance
+/// → 0⁺) but never penetrates.
+const STALLS: [&str; 2] = ["square_and_ellipse", "constrained_input"];
+
+#[test]
+fn every_builtin_world_gets_its_verdict_under_both_backends() {
+    for (name, _) in builtin_worlds() {
+        let w = world(name);
+        for backend in [BackendKind::Rapier, BackendKind::Ode] {
+            let out = run_with(&w, backend);
+            let r = out.report();
+            assert_eq!(r.backend, backend.name());
+            // Never a penetration, a tunnel, a step outside the bounds, or a cross-check miss.
+            assert_eq!(r.penetration_steps, 0, "{name} {backend:?}: {:?}", r.failures);
+            assert_eq!(r.swept_violations, 0, "{name} {backend:?}: {:?}", r.failures);
+            assert_eq!(r.left_bounds_steps, 0, "{name} {backend:?}");
+            assert!(r.min_clearance.unwrap() > 0.0, "{name} {backend:?}: {:?}", r.min_clearance);
+            if STALLS.contains(name) {
+                assert_eq!(r.verdict, Verdict::Fail, "{name} {backend:?} was expected to stall");
+                assert!(!r.reached_goal);
+                assert!(
+                    r.failures.iter().all(|f| f.contains("goal") || f.contains("timeout")),
+                    "{name}: the only failure is the timeout: {:?}",
+                    r.failures
+                );
+                assert!(r.failures.iter().any(|f| f.contains("nearest obstacle square_left")), "{:?}", r.failures);
+                // Stalled against the left wall of the square (x = −5.02 is its outer face),
+                // near the axis (the wall is 4 long), nearly at rest, sliding toward the axis.
+                assert_eq!(r.min_clearance_obstacle.as_deref(), Some("square_left"), "{name}");
+                let AnyOutcome::Two(o) = &out else { panic!() };
+                let last = o.samples.last().unwrap();
+                let mid = &o.samples[o.samples.len() / 2];
+                assert!(last.position.y.abs() < 0.05, "{name}: far from the axis {:?}", last.position);
+                assert!(last.position.y.abs() < mid.position.y.abs(), "{name}: not sliding to the axis");
+                assert!((last.position.x + 5.02).abs() < 1e-3, "{name}: not at the wall {:?}", last.position);
+                assert!(last.velocity.norm() < 0.01, "{name}: still moving {:?}", last.velocity);
+                assert!(last.clearance < 1e-4, "{name}: not touching ({})", last.clearance);
+            } else {
+                assert_eq!(r.verdict, Verdict::Pass, "{name} {backend:?}: {:?}", r.failures);
+            }
+        }
+    }
+}
+
+/// Rapier (symplectic Euler, force held over the step) and RK4 agree on the verdict, on the
+/// time to goal within 0.3 s, and on the path within 5% of the start–goal distance (measured:
+/// at most 2%) — except moving_ellipse and growing_ellipse, whose agent is swept by the
+/// half-line behind the moving obstacle, where the field jumps (the rotation angle flips from
+/// +π to −π while β > 0; ‖u‖ spikes to 62): the O(dt) difference of the integrators moves that
+/// crossing and the paths separate by 0.13 and 0.33 of the scale (measured); both backends
+/// still reach the goal without contact.
+/// Worlds whose agent crosses the field's jump behind a moving obstacle (see `backends_agree`).
+const JUMPS: [&str; 2] = ["moving_ellipse", "growing_ellipse"];
+
+#[test]
+fn backends_agree() {
+    for (name, _) in builtin_worlds() {
+        let w = world(name);
+        let r = run_with(&w, BackendKind::Rapier);
+        let o = run_with(&w, BackendKind::Ode);
+        assert_eq!(r.report().verdict, o.report().verdict, "{name}");
+        if let (Some(a), Some(b)) = (r.report().time_to_goal, o.report().time_to_goal) {
+            let tol = if JUMPS.contains(name) { 0.5 } else { 0.3 };
+            assert!((a - b).abs() <= tol, "{name}: time to goal {a} vs {b}");
+        }
+        let gap = max_gap(&r, &o) / scale(&w);
+        let tol = if JUMPS.contains(name) { 0.4 } else { 0.05 };
+        assert!(gap <= tol, "{name}: paths differ by {gap} of the scale");
+    }
+}
+
+#[test]
+fn same_input_same_output() {
+    for name in ["moving_ellipse", "growing_ellipsoids"] {
+        let w = world(name);
+        for backend in [BackendKind::Rapier, BackendKind::Ode] {
+            let a = run_with(&w, backend);
+            let b = run_with(&w, backend);
+            let (mut ra, mut rb) = (a.report().clone(), b.report().clone());
+            ra.wall_time_s = 0.0;
+            rb.wall_time_s = 0.0;
+            assert_eq!(ra, rb, "{name} {backend:?}");
+            match (&a, &b) {
+                (AnyOutcome::Two(x), AnyOutcome::Two(y)) => assert_eq!(x.samples, y.samples),
+                (AnyOutcome::Three(x), AnyOutcome::Three(y)) => assert_eq!(x.samples, y.samples),
+                _ => panic!(),
+            }
+        }
+    }
+}
+
+/// A thin wall (a flat ellipse 0.01 thick) crossed within one step by a fast agent: both
+/// samples are outside, the swept check sees the crossing.
+#[test]
+fn oracle_flags_a_tunnel_through_a_thin_wall() {
+    let text = r#"{
+        "name": "tunnel", "time": { "dt": 0.01, "duration": 0.05 },
+        "agent": { "position": [0.0, 0.0], "velocity": [60.0, 0.0] },
+        "goal": [3.0, 0.0],
+        "field": { "d_i": 0.05, "a_i": 0.01 },
+        "obstacles": [ { "name": "thin", "center": [0.3, 0.0], "semi_axes": [0.005, 1.0] } ]
+    }"#;
+    let w = parse_world("tunnel.json", text).unwrap().validate("tunnel.json").unwrap();
+    for backend in [BackendKind::Rapier, BackendKind::Ode] {
+        let r = run_with(&w, backend).report().clone();
+        assert!(r.swept_violations >= 1, "{backend:?}: {r:?}");
+        assert_eq!(r.verdict, Verdict::Fail);
+        assert!(r.failures.iter().any(|f| f.contains("swept") && f.contains("thin")), "{:?}", r.failures);
+    }
+    // The same wall, approached slowly from rest, is not flagged.
+    let calm = text.replace("[60.0, 0.0]", "[0.0, 0.0]").replace("0.05 }", "2.0 }");
+    let w = parse_world("calm.json", &calm).unwrap().validate("calm.json").unwrap();
+    let r = run_with(&w, BackendKind::Rapier).report().clone();
+    assert_eq!(r.swept_violations, 0, "{r:?}");
+}
