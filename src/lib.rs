@@ -7,7 +7,12 @@
 //! Layers (each depends only on those above it):
 //! - [`geometry`] — the core geometry (nalgebra only): closest points on ellipses/ellipsoids,
 //!   the obstacle model and boundary velocities.
+//! - [`convert`] — the only nalgebra ↔ glam (parry/rapier) conversions.
+//! - [`oracle`] — the independent parry oracle: exact support-map ellipses/ellipsoids, GJK/EPA
+//!   clearance, intersection and swept tests.
 
 #![warn(missing_docs)]
 
+pub mod convert;
 pub mod geometry;
+pub mod oracle;
