@@ -10,7 +10,10 @@ use cavf::world::{AnyWorld, builtin, parse_world};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn world(name: &str) -> AnyWorld {
-    parse_world(name, builtin(name).unwrap()).unwrap().validate(name).unwrap()
+    parse_world(name, builtin(name).unwrap())
+        .unwrap()
+        .validate(name)
+        .unwrap()
 }
 
 fn split(name: &str, w: &AnyWorld, backend: BackendKind) {
@@ -31,7 +34,11 @@ fn split(name: &str, w: &AnyWorld, backend: BackendKind) {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2] / steps * 1e6
     };
-    let (c, o, p) = (median(0, &mut parts), median(1, &mut parts), median(2, &mut parts));
+    let (c, o, p) = (
+        median(0, &mut parts),
+        median(1, &mut parts),
+        median(2, &mut parts),
+    );
     println!(
         "{name:<16} {:<6} {steps:>5} steps: per step controller {c:.2} µs, oracle {o:.2} µs, physics {p:.2} µs",
         backend.name()

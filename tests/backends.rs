@@ -7,7 +7,10 @@ use cavf::run::{AnyOutcome, BackendKind, RunOptions, run};
 use cavf::world::{AnyWorld, builtin, builtin_worlds, parse_world};
 
 fn world(name: &str) -> AnyWorld {
-    parse_world(name, builtin(name).unwrap()).unwrap().validate(name).unwrap()
+    parse_world(name, builtin(name).unwrap())
+        .unwrap()
+        .validate(name)
+        .unwrap()
 }
 
 fn run_with(w: &AnyWorld, backend: BackendKind) -> AnyOutcome {
@@ -17,7 +20,10 @@ fn run_with(w: &AnyWorld, backend: BackendKind) -> AnyOutcome {
 /// Largest distance between the two backends' positions at the same times (common prefix).
 fn max_gap(a: &AnyOutcome, b: &AnyOutcome) -> f64 {
     fn gap<const D: usize>(x: &[cavf::output::Sample<D>], y: &[cavf::output::Sample<D>]) -> f64 {
-        x.iter().zip(y).map(|(p, q)| (p.position - q.position).norm()).fold(0.0, f64::max)
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p.position - q.position).norm())
+            .fold(0.0, f64::max)
     }
     match (a, b) {
         (AnyOutcome::Two(x), AnyOutcome::Two(y)) => gap(&x.samples, &y.samples),
@@ -53,32 +59,84 @@ fn every_builtin_world_gets_its_verdict_under_both_backends() {
             let r = out.report();
             assert_eq!(r.backend, backend.name());
             // Never a penetration, a tunnel, a step outside the bounds, or a cross-check miss.
-            assert_eq!(r.penetration_steps, 0, "{name} {backend:?}: {:?}", r.failures);
-            assert_eq!(r.swept_violations, 0, "{name} {backend:?}: {:?}", r.failures);
+            assert_eq!(
+                r.penetration_steps, 0,
+                "{name} {backend:?}: {:?}",
+                r.failures
+            );
+            assert_eq!(
+                r.swept_violations, 0,
+                "{name} {backend:?}: {:?}",
+                r.failures
+            );
             assert_eq!(r.left_bounds_steps, 0, "{name} {backend:?}");
-            assert!(r.min_clearance.unwrap() > 0.0, "{name} {backend:?}: {:?}", r.min_clearance);
+            assert!(
+                r.min_clearance.unwrap() > 0.0,
+                "{name} {backend:?}: {:?}",
+                r.min_clearance
+            );
             if STALLS.contains(name) {
-                assert_eq!(r.verdict, Verdict::Fail, "{name} {backend:?} was expected to stall");
+                assert_eq!(
+                    r.verdict,
+                    Verdict::Fail,
+                    "{name} {backend:?} was expected to stall"
+                );
                 assert!(!r.reached_goal);
                 assert!(
-                    r.failures.iter().all(|f| f.contains("goal") || f.contains("timeout")),
+                    r.failures
+                        .iter()
+                        .all(|f| f.contains("goal") || f.contains("timeout")),
                     "{name}: the only failure is the timeout: {:?}",
                     r.failures
                 );
-                assert!(r.failures.iter().any(|f| f.contains("nearest obstacle square_left")), "{:?}", r.failures);
+                assert!(
+                    r.failures
+                        .iter()
+                        .any(|f| f.contains("nearest obstacle square_left")),
+                    "{:?}",
+                    r.failures
+                );
                 // Stalled against the left wall of the square (x = −5.02 is its outer face),
                 // near the axis (the wall is 4 long), nearly at rest, sliding toward the axis.
-                assert_eq!(r.min_clearance_obstacle.as_deref(), Some("square_left"), "{name}");
+                assert_eq!(
+                    r.min_clearance_obstacle.as_deref(),
+                    Some("square_left"),
+                    "{name}"
+                );
                 let AnyOutcome::Two(o) = &out else { panic!() };
                 let last = o.samples.last().unwrap();
                 let mid = &o.samples[o.samples.len() / 2];
-                assert!(last.position.y.abs() < 0.05, "{name}: far from the axis {:?}", last.position);
-                assert!(last.position.y.abs() < mid.position.y.abs(), "{name}: not sliding to the axis");
-                assert!((last.position.x + 5.02).abs() < 1e-3, "{name}: not at the wall {:?}", last.position);
-                assert!(last.velocity.norm() < 0.01, "{name}: still moving {:?}", last.velocity);
-                assert!(last.clearance < 1e-4, "{name}: not touching ({})", last.clearance);
+                assert!(
+                    last.position.y.abs() < 0.05,
+                    "{name}: far from the axis {:?}",
+                    last.position
+                );
+                assert!(
+                    last.position.y.abs() < mid.position.y.abs(),
+                    "{name}: not sliding to the axis"
+                );
+                assert!(
+                    (last.position.x + 5.02).abs() < 1e-3,
+                    "{name}: not at the wall {:?}",
+                    last.position
+                );
+                assert!(
+                    last.velocity.norm() < 0.01,
+                    "{name}: still moving {:?}",
+                    last.velocity
+                );
+                assert!(
+                    last.clearance < 1e-4,
+                    "{name}: not touching ({})",
+                    last.clearance
+                );
             } else {
-                assert_eq!(r.verdict, Verdict::Pass, "{name} {backend:?}: {:?}", r.failures);
+                assert_eq!(
+                    r.verdict,
+                    Verdict::Pass,
+                    "{name} {backend:?}: {:?}",
+                    r.failures
+                );
             }
         }
     }
@@ -142,16 +200,30 @@ fn oracle_flags_a_tunnel_through_a_thin_wall() {
         "field": { "d_i": 0.05, "a_i": 0.01 },
         "obstacles": [ { "name": "thin", "center": [0.3, 0.0], "semi_axes": [0.005, 1.0] } ]
     }"#;
-    let w = parse_world("tunnel.json", text).unwrap().validate("tunnel.json").unwrap();
+    let w = parse_world("tunnel.json", text)
+        .unwrap()
+        .validate("tunnel.json")
+        .unwrap();
     for backend in [BackendKind::Rapier, BackendKind::Ode] {
         let r = run_with(&w, backend).report().clone();
         assert!(r.swept_violations >= 1, "{backend:?}: {r:?}");
         assert_eq!(r.verdict, Verdict::Fail);
-        assert!(r.failures.iter().any(|f| f.contains("swept") && f.contains("thin")), "{:?}", r.failures);
+        assert!(
+            r.failures
+                .iter()
+                .any(|f| f.contains("swept") && f.contains("thin")),
+            "{:?}",
+            r.failures
+        );
     }
     // The same wall, approached slowly from rest, is not flagged.
-    let calm = text.replace("[60.0, 0.0]", "[0.0, 0.0]").replace("0.05 }", "2.0 }");
-    let w = parse_world("calm.json", &calm).unwrap().validate("calm.json").unwrap();
+    let calm = text
+        .replace("[60.0, 0.0]", "[0.0, 0.0]")
+        .replace("0.05 }", "2.0 }");
+    let w = parse_world("calm.json", &calm)
+        .unwrap()
+        .validate("calm.json")
+        .unwrap();
     let r = run_with(&w, BackendKind::Rapier).report().clone();
     assert_eq!(r.swept_violations, 0, "{r:?}");
 }

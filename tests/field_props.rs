@@ -19,8 +19,7 @@ use std::f64::consts::{PI, TAU};
 
 use cavf::control::{Cavf, GradientMode, field_derivative};
 use cavf::field::{
-    Destination, FieldParams, FieldRotation, ObstacleField, ProjectionRoutine, Scene,
-    walls_from_box, weights,
+    Destination, FieldParams, FieldRotation, ObstacleField, Scene, walls_from_box, weights,
 };
 use cavf::geometry::orientation::{rotation_2d, rotation_3d, skew_2d, skew_3d};
 use cavf::geometry::{Obstacle, ObstacleState};
@@ -777,10 +776,9 @@ proptest! {
         let p = smooth_point(&o, params.d_i, &goal, a, frac);
         prop_assume!(p.is_some());
         let p = p.unwrap();
-        // The exact projection: the fast routine's iteration error (up to ~1e-7 relative in the
-        // geometry core at the time of writing) would be amplified by 1/δ.
-        let scene = Scene::from_obstacles(goal, &params, [o]).unwrap()
-            .with_routine(ProjectionRoutine::Exact);
+        // The default (fast) projection: its error (≤ 1e-15 relative, tests/geometry.rs) is
+        // small enough even when amplified by 1/δ.
+        let scene = Scene::from_obstacles(goal, &params, [o]).unwrap();
         let delta = 1e-4 * params.d_i;
         let dir = field_derivative(&scene, GradientMode::Directional, delta, 0.0, &p, &v).unwrap();
         let jac = field_derivative(&scene, GradientMode::Jacobian, delta, 0.0, &p, &v).unwrap();

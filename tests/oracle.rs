@@ -438,6 +438,11 @@ fn gjk_distance_accuracy_measurement() {
             median <= dim2::GJK_TOLERANCE,
             "{name}: median relative discrepancy {median:e}"
         );
+        // The default analytic routine always lies inside GJK's certified interval.
+        assert_eq!(
+            d.default_outside, 0,
+            "{name}: analytic distance outside the GJK bracket"
+        );
     }
 }
 

@@ -20,11 +20,15 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run one world (a file, or the name of a built-in world) and print a summary.
-    #[command(after_help = "Examples:\n  cavf run moving_ellipse\n  cavf run worlds/walls.json --backend ode --out out/walls")]
+    #[command(
+        after_help = "Examples:\n  cavf run moving_ellipse\n  cavf run worlds/walls.json --backend ode --out out/walls"
+    )]
     Run(RunArgs),
     /// Run worlds (default: every built-in) through the backend and the oracle; print a table.
     /// Exit code 1 if any world fails.
-    #[command(after_help = "Examples:\n  cavf validate\n  cavf validate walls my_world.json --json")]
+    #[command(
+        after_help = "Examples:\n  cavf validate\n  cavf validate walls my_world.json --json"
+    )]
     Validate(ValidateArgs),
     /// Draw the field of a 2D world as arrows at a time t (SVG).
     #[command(after_help = "Example:\n  cavf field moving_ellipse --time 1.5 --out field.svg")]

@@ -2,9 +2,9 @@
 
 use nalgebra::Vector2;
 
+use super::CliError;
 use super::args::FieldArgs;
 use super::resolve::resolve;
-use super::CliError;
 use crate::output::{FieldView, Scene, plot_field_2d};
 use crate::run::setup::setup;
 use crate::world::AnyWorld;
@@ -13,18 +13,38 @@ use crate::world::AnyWorld;
 pub fn field(args: &FieldArgs) -> Result<i32, CliError> {
     let world = resolve(&args.world)?;
     let AnyWorld::Two(w) = world else {
-        return Err(CliError::input(format!("{}: `cavf field` draws 2D worlds only", args.world)));
+        return Err(CliError::input(format!(
+            "{}: `cavf field` draws 2D worlds only",
+            args.world
+        )));
     };
     if !args.time.is_finite() {
-        return Err(CliError::input(format!("--time {}: not a finite time", args.time)));
+        return Err(CliError::input(format!(
+            "--time {}: not a finite time",
+            args.time
+        )));
     }
     let s = setup(&w).map_err(|e| CliError::input(e.to_string()))?;
     let obstacles: Vec<_> = s.obstacles.iter().map(|(_, o)| o.clone()).collect();
-    let scene = Scene { obstacles: &obstacles, goal: w.goal, bounds: w.bounds.map(|b| (b.min, b.max)) };
-    let view = FieldView { t: args.time, grid: args.grid, area: None };
+    let scene = Scene {
+        obstacles: &obstacles,
+        goal: w.goal,
+        bounds: w.bounds.map(|b| (b.min, b.max)),
+    };
+    let view = FieldView {
+        t: args.time,
+        grid: args.grid,
+        area: None,
+    };
     let t = args.time;
-    let h = |p: Vector2<f64>| s.controller.scene.field(t, &p, &Vector2::zeros()).unwrap_or_default();
-    plot_field_2d(&args.out, &w.name, &scene, h, &view, &[]).map_err(|e| CliError::input(e.to_string()))?;
+    let h = |p: Vector2<f64>| {
+        s.controller
+            .scene
+            .field(t, &p, &Vector2::zeros())
+            .unwrap_or_default()
+    };
+    plot_field_2d(&args.out, &w.name, &scene, h, &view, &[])
+        .map_err(|e| CliError::input(e.to_string()))?;
     println!("wrote {}", args.out.display());
     Ok(0)
 }

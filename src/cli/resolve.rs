@@ -22,10 +22,14 @@ pub fn resolve(arg: &str) -> Result<AnyWorld, CliError> {
         load_world(path)
     };
     let file = file.map_err(|e| CliError::input(e.to_string()))?;
-    file.validate(arg).map_err(|e| CliError::input(e.to_string()))
+    file.validate(arg)
+        .map_err(|e| CliError::input(e.to_string()))
 }
 
 /// Every built-in world, validated.
 pub fn builtins() -> Result<Vec<AnyWorld>, CliError> {
-    crate::world::builtin_worlds().iter().map(|(name, _)| resolve(name)).collect()
+    crate::world::builtin_worlds()
+        .iter()
+        .map(|(name, _)| resolve(name))
+        .collect()
 }

@@ -2,13 +2,13 @@
 
 use std::path::Path;
 
+use super::CliError;
 use super::args::RunArgs;
 use super::resolve::resolve;
 use super::summary::summary;
-use super::CliError;
 use crate::output::{
-    FieldView, Scene, plot_convergence, plot_field_2d, plot_path_2d, plot_projections_3d, snapshot_times,
-    write_report, write_trajectory,
+    FieldView, Scene, plot_convergence, plot_field_2d, plot_path_2d, plot_projections_3d,
+    snapshot_times, write_report, write_trajectory,
 };
 use crate::run::{AnyOutcome, RunOptions, RunOutcome};
 use crate::world::AnyWorld;
@@ -27,15 +27,28 @@ pub fn run(args: &RunArgs) -> Result<i32, CliError> {
         write_outputs(dir, &world, &outcome)?;
         println!("outputs    {}", dir.display());
     }
-    Ok(if report.verdict == crate::output::Verdict::Pass { 0 } else { 1 })
+    Ok(if report.verdict == crate::output::Verdict::Pass {
+        0
+    } else {
+        1
+    })
 }
 
 fn run_world(world: &AnyWorld, args: &RunArgs) -> Result<AnyOutcome, CliError> {
-    crate::run::run(world, &RunOptions { backend: args.backend.into() }).map_err(|e| CliError::input(e.to_string()))
+    crate::run::run(
+        world,
+        &RunOptions {
+            backend: args.backend.into(),
+        },
+    )
+    .map_err(|e| CliError::input(e.to_string()))
 }
 
 fn io(e: impl std::fmt::Display) -> CliError {
-    CliError { code: 2, message: e.to_string() }
+    CliError {
+        code: 2,
+        message: e.to_string(),
+    }
 }
 
 fn obstacles_of<const D: usize>(o: &RunOutcome<D>) -> Vec<crate::geometry::Obstacle<D>> {
@@ -51,28 +64,77 @@ pub fn write_outputs(dir: &Path, world: &AnyWorld, outcome: &AnyOutcome) -> Resu
             write_trajectory(&dir.join("trajectory.csv"), &o.samples).map_err(io)?;
             write_report(&dir.join("report.json"), &o.report).map_err(io)?;
             let obstacles = obstacles_of(o);
-            let scene = Scene { obstacles: &obstacles, goal: w.goal, bounds: w.bounds.map(|b| (b.min, b.max)) };
-            let end = o.samples.last().map_or(0.0, |s| s.t);
-            plot_path_2d(&dir.join("path.svg"), &w.name, &scene, &o.samples, &snapshot_times(end, 5)).map_err(io)?;
-            plot_convergence(&dir.join("convergence.svg"), &w.name, &o.samples, &w.goal, w.agent.max_input)
-                .map_err(io)?;
-            let setup = crate::run::setup::setup(w).map_err(io)?;
-            let view = FieldView { t: 0.0, grid: 25, area: None };
-            let field = |p: nalgebra::Vector2<f64>| {
-                setup.controller.scene.field(0.0, &p, &nalgebra::Vector2::zeros()).unwrap_or_default()
+            let scene = Scene {
+                obstacles: &obstacles,
+                goal: w.goal,
+                bounds: w.bounds.map(|b| (b.min, b.max)),
             };
-            plot_field_2d(&dir.join("field.svg"), &w.name, &scene, field, &view, &o.samples).map_err(io)?;
+            let end = o.samples.last().map_or(0.0, |s| s.t);
+            plot_path_2d(
+                &dir.join("path.svg"),
+                &w.name,
+                &scene,
+                &o.samples,
+                &snapshot_times(end, 5),
+            )
+            .map_err(io)?;
+            plot_convergence(
+                &dir.join("convergence.svg"),
+                &w.name,
+                &o.samples,
+                &w.goal,
+                w.agent.max_input,
+            )
+            .map_err(io)?;
+            let setup = crate::run::setup::setup(w).map_err(io)?;
+            let view = FieldView {
+                t: 0.0,
+                grid: 25,
+                area: None,
+            };
+            let field = |p: nalgebra::Vector2<f64>| {
+                setup
+                    .controller
+                    .scene
+                    .field(0.0, &p, &nalgebra::Vector2::zeros())
+                    .unwrap_or_default()
+            };
+            plot_field_2d(
+                &dir.join("field.svg"),
+                &w.name,
+                &scene,
+                field,
+                &view,
+                &o.samples,
+            )
+            .map_err(io)?;
         }
         (AnyWorld::Three(w), AnyOutcome::Three(o)) => {
             write_trajectory(&dir.join("trajectory.csv"), &o.samples).map_err(io)?;
             write_report(&dir.join("report.json"), &o.report).map_err(io)?;
             let obstacles = obstacles_of(o);
-            let scene = Scene { obstacles: &obstacles, goal: w.goal, bounds: w.bounds.map(|b| (b.min, b.max)) };
+            let scene = Scene {
+                obstacles: &obstacles,
+                goal: w.goal,
+                bounds: w.bounds.map(|b| (b.min, b.max)),
+            };
             let end = o.samples.last().map_or(0.0, |s| s.t);
-            plot_projections_3d(&dir.join("projections.svg"), &w.name, &scene, &o.samples, &snapshot_times(end, 4))
-                .map_err(io)?;
-            plot_convergence(&dir.join("convergence.svg"), &w.name, &o.samples, &w.goal, w.agent.max_input)
-                .map_err(io)?;
+            plot_projections_3d(
+                &dir.join("projections.svg"),
+                &w.name,
+                &scene,
+                &o.samples,
+                &snapshot_times(end, 4),
+            )
+            .map_err(io)?;
+            plot_convergence(
+                &dir.join("convergence.svg"),
+                &w.name,
+                &o.samples,
+                &w.goal,
+                w.agent.max_input,
+            )
+            .map_err(io)?;
         }
         _ => unreachable!("a run has the dimension of its world"),
     }

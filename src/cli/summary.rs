@@ -13,18 +13,30 @@ fn opt(v: Option<f64>, unit: &str) -> String {
 /// The one-screen summary of a run, with the real-time factor (simulated time / wall time).
 pub fn summary(r: &Report, timing: &Timing) -> String {
     let simulated = r.steps as f64 * r.dt;
-    let rtf = if r.wall_time_s > 0.0 { simulated / r.wall_time_s } else { f64::INFINITY };
+    let rtf = if r.wall_time_s > 0.0 {
+        simulated / r.wall_time_s
+    } else {
+        f64::INFINITY
+    };
     let mut s = String::new();
     let verdict = match r.verdict {
         Verdict::Pass => "PASS",
         Verdict::Fail => "FAIL",
     };
-    let _ = writeln!(s, "world      {} ({}D, backend {})", r.world, r.dimension, r.backend);
+    let _ = writeln!(
+        s,
+        "world      {} ({}D, backend {})",
+        r.world, r.dimension, r.backend
+    );
     let _ = writeln!(s, "verdict    {verdict}");
     let _ = writeln!(
         s,
         "goal       {} (time to goal {}, final distance {:.3e})",
-        if r.reached_goal { "reached" } else { "not reached" },
+        if r.reached_goal {
+            "reached"
+        } else {
+            "not reached"
+        },
         opt(r.time_to_goal, " s"),
         r.final_distance
     );
@@ -42,8 +54,10 @@ pub fn summary(r: &Report, timing: &Timing) -> String {
     let _ = writeln!(
         s,
         "cross-check analytic vs GJK: max |Δd| {}; Rapier intersection steps {}",
-        r.closest_point_max_discrepancy.map_or("—".into(), |d| format!("{d:.2e}")),
-        r.rapier_intersection_steps.map_or("—".into(), |n| n.to_string())
+        r.closest_point_max_discrepancy
+            .map_or("—".into(), |d| format!("{d:.2e}")),
+        r.rapier_intersection_steps
+            .map_or("—".into(), |n| n.to_string())
     );
     let _ = writeln!(
         s,
@@ -92,11 +106,15 @@ pub fn table(reports: &[Report]) -> String {
             r.min_clearance.map_or("—".into(), |c| format!("{c:.3e}")),
             r.penetration_steps,
             r.swept_violations,
-            r.closest_point_max_discrepancy.map_or("—".into(), |d| format!("{d:.1e}")),
+            r.closest_point_max_discrepancy
+                .map_or("—".into(), |d| format!("{d:.1e}")),
             reason
         );
     }
-    let pass = reports.iter().filter(|r| r.verdict == Verdict::Pass).count();
+    let pass = reports
+        .iter()
+        .filter(|r| r.verdict == Verdict::Pass)
+        .count();
     let _ = writeln!(s, "{pass} passed, {} failed", reports.len() - pass);
     s
 }

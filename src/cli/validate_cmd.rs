@@ -1,9 +1,9 @@
 //! `cavf validate [WORLD...] [--backend rapier|ode] [--json]`.
 
+use super::CliError;
 use super::args::ValidateArgs;
 use super::resolve::{builtins, resolve};
 use super::summary::table;
-use super::CliError;
 use crate::output::{Report, Verdict};
 use crate::run::{RunOptions, run};
 
@@ -13,19 +13,29 @@ pub fn validate(args: &ValidateArgs) -> Result<i32, CliError> {
     let worlds = if args.worlds.is_empty() {
         builtins()?
     } else {
-        args.worlds.iter().map(|w| resolve(w)).collect::<Result<Vec<_>, _>>()?
+        args.worlds
+            .iter()
+            .map(|w| resolve(w))
+            .collect::<Result<Vec<_>, _>>()?
     };
-    let options = RunOptions { backend: args.backend.into() };
+    let options = RunOptions {
+        backend: args.backend.into(),
+    };
     let mut reports: Vec<Report> = Vec::with_capacity(worlds.len());
     for w in &worlds {
         let outcome = run(w, &options).map_err(|e| CliError::input(e.to_string()))?;
         reports.push(outcome.report().clone());
     }
     if args.json {
-        let json = serde_json::to_string_pretty(&reports).map_err(|e| CliError::input(e.to_string()))?;
+        let json =
+            serde_json::to_string_pretty(&reports).map_err(|e| CliError::input(e.to_string()))?;
         println!("{json}");
     } else {
         print!("{}", table(&reports));
     }
-    Ok(if reports.iter().all(|r| r.verdict == Verdict::Pass) { 0 } else { 1 })
+    Ok(if reports.iter().all(|r| r.verdict == Verdict::Pass) {
+        0
+    } else {
+        1
+    })
 }

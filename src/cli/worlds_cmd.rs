@@ -19,6 +19,8 @@ pub fn show(name: &str) -> Result<i32, CliError> {
             print!("{text}");
             Ok(0)
         }
-        None => Err(CliError::input(format!("{name}: no built-in world of that name (see `cavf worlds`)"))),
+        None => Err(CliError::input(format!(
+            "{name}: no built-in world of that name (see `cavf worlds`)"
+        ))),
     }
 }

@@ -67,7 +67,11 @@ where
     ObstacleState<D>: Oracle<D>,
 {
     /// A monitor of the ball of radius `radius` among `obstacles`, inside `bounds` if any.
-    pub fn new(obstacles: Vec<(String, Obstacle<D>)>, radius: f64, bounds: Option<Bounds<D>>) -> Self {
+    pub fn new(
+        obstacles: Vec<(String, Obstacle<D>)>,
+        radius: f64,
+        bounds: Option<Bounds<D>>,
+    ) -> Self {
         let n = obstacles.len();
         Self {
             obstacles,
@@ -87,9 +91,16 @@ where
 
     /// Checks the agent at `p` at time `t` (step `k`); returns the smallest signed clearance
     /// (`+∞` without obstacles), the `clearance` column of `trajectory.csv`.
-    pub fn observe(&mut self, k: u64, t: f64, p: &SVector<f64, D>, engine_intersection: Option<bool>) -> f64 {
+    pub fn observe(
+        &mut self,
+        k: u64,
+        t: f64,
+        p: &SVector<f64, D>,
+        engine_intersection: Option<bool>,
+    ) -> f64 {
         self.states.clear();
-        self.states.extend(self.obstacles.iter().map(|(_, o)| o.at(t)));
+        self.states
+            .extend(self.obstacles.iter().map(|(_, o)| o.at(t)));
         let f = &mut self.findings;
         let mut min = f64::INFINITY;
         let mut penetrating = false;
@@ -122,9 +133,12 @@ where
                 Clearance::Separated(s) | Clearance::Touching(s) => {
                     let analytic = st.project(p).signed_distance - self.radius;
                     let discrepancy = (analytic - s.distance).abs();
-                    f.closest_point_max_discrepancy =
-                        Some(f.closest_point_max_discrepancy.map_or(discrepancy, |m| m.max(discrepancy)));
-                    f.closest_point_tolerance = f.closest_point_tolerance.max(s.upper_bound - s.lower_bound);
+                    f.closest_point_max_discrepancy = Some(
+                        f.closest_point_max_discrepancy
+                            .map_or(discrepancy, |m| m.max(discrepancy)),
+                    );
+                    f.closest_point_tolerance =
+                        f.closest_point_tolerance.max(s.upper_bound - s.lower_bound);
                     let slack = ANALYTIC_SLACK * analytic.abs().max(1.0);
                     if analytic < s.lower_bound - slack || analytic > s.upper_bound + slack {
                         f.crosscheck_violations += 1;
@@ -148,7 +162,8 @@ where
             }
         }
         if let Some(b) = &self.bounds {
-            let inside = (0..D).all(|j| b.min[j] + self.radius <= p[j] && p[j] <= b.max[j] - self.radius);
+            let inside =
+                (0..D).all(|j| b.min[j] + self.radius <= p[j] && p[j] <= b.max[j] - self.radius);
             if !inside {
                 f.left_bounds_steps += 1;
             }
@@ -169,7 +184,14 @@ where
     /// when the next [`Monitor::observe`] finds the agent outside that obstacle again (a
     /// penetration at the sample itself is counted there instead). Obstacles farther than any motion of the step could
     /// close (agent displacement plus the largest boundary speed times `dt`) are skipped.
-    pub fn observe_motion(&mut self, k: u64, t: f64, dt: f64, p0: &SVector<f64, D>, p1: &SVector<f64, D>) {
+    pub fn observe_motion(
+        &mut self,
+        k: u64,
+        t: f64,
+        dt: f64,
+        p0: &SVector<f64, D>,
+        p1: &SVector<f64, D>,
+    ) {
         let travel = (p1 - p0).norm();
         for (i, st) in self.states.iter().enumerate() {
             let c0 = self.last[i];

@@ -20,15 +20,24 @@ pub struct Setup<const D: usize> {
 /// Builds the controller and the obstacle list of `world`. Walls take the world's field
 /// parameters (`d_i`, `a_i`, `b_i`).
 pub fn setup<const D: usize>(world: &World<D>) -> Result<Setup<D>, RunError> {
-    let err = |source| RunError::Setup { world: world.name.clone(), source };
+    let err = |source| RunError::Setup {
+        world: world.name.clone(),
+        source,
+    };
     let f = &world.field;
     let params = FieldParams::new(f.d_i, f.a_i, f.b_i, f.p).map_err(err)?;
-    let mut obstacles: Vec<(String, Obstacle<D>)> =
-        world.obstacles.iter().map(|o| (o.name.clone(), o.obstacle.clone())).collect();
+    let mut obstacles: Vec<(String, Obstacle<D>)> = world
+        .obstacles
+        .iter()
+        .map(|o| (o.name.clone(), o.obstacle.clone()))
+        .collect();
     let mut fields: Vec<ObstacleField<D>> = world
         .obstacles
         .iter()
-        .map(|o| ObstacleField::new(o.obstacle.clone(), &params).with_influence(o.effective_d_i(f), o.effective_a_i(f)))
+        .map(|o| {
+            ObstacleField::new(o.obstacle.clone(), &params)
+                .with_influence(o.effective_d_i(f), o.effective_a_i(f))
+        })
         .collect();
     if let Some(b) = &world.bounds {
         let walls = walls_from_box(&b.min, &b.max, world.time.duration).map_err(err)?;
@@ -44,5 +53,8 @@ pub fn setup<const D: usize>(world: &World<D>) -> Result<Setup<D>, RunError> {
     let controller = Cavf::new(scene, world.control.kp, world.control.kv)
         .and_then(|c| c.with_gradient_step(world.control.gradient_step))
         .map_err(err)?;
-    Ok(Setup { controller, obstacles })
+    Ok(Setup {
+        controller,
+        obstacles,
+    })
 }

@@ -112,19 +112,32 @@ pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunErro
 }
 
 fn initial<const D: usize>(w: &World<D>) -> AgentState<D> {
-    AgentState { position: w.agent.position, velocity: w.agent.velocity }
+    AgentState {
+        position: w.agent.position,
+        velocity: w.agent.velocity,
+    }
 }
 
 fn rapier_2d(w: &World<2>) -> Result<Rapier2d, RunError> {
     let obstacles = setup(w)?.obstacles;
-    Rapier2d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles)
-        .map_err(|(obstacle, source)| RunError::Shape { world: w.name.clone(), obstacle, source })
+    Rapier2d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles).map_err(
+        |(obstacle, source)| RunError::Shape {
+            world: w.name.clone(),
+            obstacle,
+            source,
+        },
+    )
 }
 
 fn rapier_3d(w: &World<3>) -> Result<Rapier3d, RunError> {
     let obstacles = setup(w)?.obstacles;
-    Rapier3d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles)
-        .map_err(|(obstacle, source)| RunError::Shape { world: w.name.clone(), obstacle, source })
+    Rapier3d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles).map_err(
+        |(obstacle, source)| RunError::Shape {
+            world: w.name.clone(),
+            obstacle,
+            source,
+        },
+    )
 }
 
 fn finite<const D: usize>(v: &SVector<f64, D>) -> bool {
@@ -135,7 +148,10 @@ fn finite<const D: usize>(v: &SVector<f64, D>) -> bool {
 /// `u(t, P, V)`, the oracle checks the agent at t, and the backend advances to t + dt; the run
 /// stops when the agent is within the goal tolerance, at the end of the duration, or at a
 /// numerical failure (reported in `failures`, never a panic).
-pub fn run_typed<const D: usize>(world: &World<D>, mut stepper: Box<dyn Stepper<D>>) -> Result<RunOutcome<D>, RunError>
+pub fn run_typed<const D: usize>(
+    world: &World<D>,
+    mut stepper: Box<dyn Stepper<D>>,
+) -> Result<RunOutcome<D>, RunError>
 where
     ObstacleState<D>: Oracle<D>,
 {
@@ -164,17 +180,38 @@ where
         let out = match out {
             Ok(o) if finite(&o.u) => o,
             Ok(o) => {
-                failures.push(format!("numerical failure at t = {t} (step {k}): non-finite control {:?}", o.u.as_slice()));
-                samples.push(Sample { t, position: state.position, velocity: state.velocity, control: SVector::zeros(), clearance });
+                failures.push(format!(
+                    "numerical failure at t = {t} (step {k}): non-finite control {:?}",
+                    o.u.as_slice()
+                ));
+                samples.push(Sample {
+                    t,
+                    position: state.position,
+                    velocity: state.velocity,
+                    control: SVector::zeros(),
+                    clearance,
+                });
                 break;
             }
             Err(e) => {
                 failures.push(format!("numerical failure at t = {t} (step {k}): {e}"));
-                samples.push(Sample { t, position: state.position, velocity: state.velocity, control: SVector::zeros(), clearance });
+                samples.push(Sample {
+                    t,
+                    position: state.position,
+                    velocity: state.velocity,
+                    control: SVector::zeros(),
+                    clearance,
+                });
                 break;
             }
         };
-        samples.push(Sample { t, position: state.position, velocity: state.velocity, control: out.u, clearance });
+        samples.push(Sample {
+            t,
+            position: state.position,
+            velocity: state.velocity,
+            control: out.u,
+            clearance,
+        });
         max_u = max_u.max(out.u.norm());
         if out.saturated {
             saturated += 1;
@@ -193,7 +230,9 @@ where
         let next = match next {
             Ok(n) if finite(&n.position) && finite(&n.velocity) => n,
             Ok(_) => {
-                failures.push(format!("numerical failure at t = {t} (step {k}): non-finite state after the step"));
+                failures.push(format!(
+                    "numerical failure at t = {t} (step {k}): non-finite state after the step"
+                ));
                 break;
             }
             Err(e) => {
@@ -223,7 +262,10 @@ where
         ));
     }
     if let Some((t, k, i, depth)) = f.first_penetration {
-        failures.push(format!("first penetration: {} at t = {t} (step {k}), depth {depth:.3e}", name(i)));
+        failures.push(format!(
+            "first penetration: {} at t = {t} (step {k}), depth {depth:.3e}",
+            name(i)
+        ));
     }
     if let Some((t, k, i, toi)) = f.first_swept {
         failures.push(format!(
@@ -238,7 +280,10 @@ where
         ));
     }
     if f.oracle_errors > 0 {
-        failures.push(format!("the oracle failed to answer {} queries", f.oracle_errors));
+        failures.push(format!(
+            "the oracle failed to answer {} queries",
+            f.oracle_errors
+        ));
     }
     let mut report = Report {
         world: world.name.clone(),
@@ -258,7 +303,9 @@ where
         swept_violations: f.swept_violations,
         left_bounds_steps: f.left_bounds_steps,
         closest_point_max_discrepancy: f.closest_point_max_discrepancy,
-        rapier_intersection_steps: stepper.engine_intersection().map(|_| f.engine_intersection_steps),
+        rapier_intersection_steps: stepper
+            .engine_intersection()
+            .map(|_| f.engine_intersection_steps),
         max_input_norm: max_u,
         saturated_steps: saturated,
         path_length: path,
