@@ -2,7 +2,7 @@
 
 use crate::control::Cavf;
 use crate::field::walls::walls_from_box;
-use crate::field::{FieldParams, ObstacleField, Scene};
+use crate::field::{ObstacleField, Scene};
 use crate::geometry::Obstacle;
 use crate::world::World;
 
@@ -25,7 +25,8 @@ pub fn setup<const D: usize>(world: &World<D>) -> Result<Setup<D>, RunError> {
         source,
     };
     let f = &world.field;
-    let params = FieldParams::new(f.d_i, f.a_i, f.b_i, f.p).map_err(err)?;
+    let params = *f;
+    params.validate().map_err(err)?;
     let mut obstacles: Vec<(String, Obstacle<D>)> = world
         .obstacles
         .iter()

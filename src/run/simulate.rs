@@ -178,23 +178,14 @@ where
         let out = controller.control(t, &state.position, &state.velocity);
         timing.controller_s += after_oracle.elapsed().as_secs_f64();
         let out = match out {
-            Ok(o) if finite(&o.u) => o,
-            Ok(o) => {
-                failures.push(format!(
-                    "numerical failure at t = {t} (step {k}): non-finite control {:?}",
-                    o.u.as_slice()
-                ));
-                samples.push(Sample {
-                    t,
-                    position: state.position,
-                    velocity: state.velocity,
-                    control: SVector::zeros(),
-                    clearance,
-                });
-                break;
-            }
-            Err(e) => {
-                failures.push(format!("numerical failure at t = {t} (step {k}): {e}"));
+            Ok(o) if finite(&o.u) => Ok(o),
+            Ok(o) => Err(format!("non-finite control {:?}", o.u.as_slice())),
+            Err(e) => Err(e.to_string()),
+        };
+        let out = match out {
+            Ok(o) => o,
+            Err(why) => {
+                failures.push(format!("numerical failure at t = {t} (step {k}): {why}"));
                 samples.push(Sample {
                     t,
                     position: state.position,

@@ -97,18 +97,8 @@ pub struct Agent<const D: usize> {
     pub max_input: Option<f64>,
 }
 
-/// Field parameters (paper, Section "CAVF design").
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FieldParams {
-    /// Influence distance `d_i` (> 0).
-    pub d_i: f64,
-    /// Sigmoid constant `a_i` (> 0).
-    pub a_i: f64,
-    /// Rotation constant `b_i` (≥ 0).
-    pub b_i: f64,
-    /// Modulation exponent `p` (in [0, 1)).
-    pub p: f64,
-}
+/// Field parameters (paper, Section "CAVF design"): the core's own type.
+pub use crate::field::FieldParams;
 
 /// Control-law gains (paper, Section "Control").
 #[derive(Clone, Copy, Debug, PartialEq)]
