@@ -8,10 +8,10 @@ use super::error::RunError;
 use super::monitor::{Findings, Monitor};
 use super::ode::OdeStepper;
 use super::rapier::{Rapier2d, Rapier3d};
-use super::setup::setup;
+use super::setup::{Setup, setup};
 use super::stepper::Stepper;
 use crate::geometry::{Obstacle, ObstacleState};
-use crate::oracle::Oracle;
+use crate::oracle::{Oracle, OracleError};
 use crate::output::{Report, Sample, Verdict};
 use crate::sim::controller::Controller;
 use crate::sim::ode::AgentState;
@@ -95,18 +95,26 @@ impl AnyOutcome {
 pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunError> {
     match world {
         AnyWorld::Two(w) => {
+            let s = setup(w)?;
             let stepper: Box<dyn Stepper<2>> = match options.backend {
                 BackendKind::Ode => Box::new(OdeStepper),
-                BackendKind::Rapier => Box::new(rapier_2d(w)?),
+                BackendKind::Rapier => Box::new(
+                    Rapier2d::new(&initial(w), w.agent.radius, w.agent.mass, &s.obstacles)
+                        .map_err(shape_error(w))?,
+                ),
             };
-            run_typed(w, stepper).map(AnyOutcome::Two)
+            run_typed(w, s, stepper).map(AnyOutcome::Two)
         }
         AnyWorld::Three(w) => {
+            let s = setup(w)?;
             let stepper: Box<dyn Stepper<3>> = match options.backend {
                 BackendKind::Ode => Box::new(OdeStepper),
-                BackendKind::Rapier => Box::new(rapier_3d(w)?),
+                BackendKind::Rapier => Box::new(
+                    Rapier3d::new(&initial(w), w.agent.radius, w.agent.mass, &s.obstacles)
+                        .map_err(shape_error(w))?,
+                ),
             };
-            run_typed(w, stepper).map(AnyOutcome::Three)
+            run_typed(w, s, stepper).map(AnyOutcome::Three)
         }
     }
 }
@@ -118,45 +126,32 @@ fn initial<const D: usize>(w: &World<D>) -> AgentState<D> {
     }
 }
 
-fn rapier_2d(w: &World<2>) -> Result<Rapier2d, RunError> {
-    let obstacles = setup(w)?.obstacles;
-    Rapier2d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles).map_err(
-        |(obstacle, source)| RunError::Shape {
-            world: w.name.clone(),
-            obstacle,
-            source,
-        },
-    )
-}
-
-fn rapier_3d(w: &World<3>) -> Result<Rapier3d, RunError> {
-    let obstacles = setup(w)?.obstacles;
-    Rapier3d::new(&initial(w), w.agent.radius, w.agent.mass, &obstacles).map_err(
-        |(obstacle, source)| RunError::Shape {
-            world: w.name.clone(),
-            obstacle,
-            source,
-        },
-    )
+/// The error of an obstacle that Rapier/parry cannot take.
+fn shape_error<const D: usize>(w: &World<D>) -> impl Fn((String, OracleError)) -> RunError + '_ {
+    |(obstacle, source)| RunError::Shape {
+        world: w.name.clone(),
+        obstacle,
+        source,
+    }
 }
 
 fn finite<const D: usize>(v: &SVector<f64, D>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// Runs a typed world through `stepper`: at each step k (time t = k·dt) the controller gives
+/// Runs a typed world, set up as `s` ([`setup`]), through `stepper`: at each step k (time t = k·dt) the controller gives
 /// `u(t, P, V)`, the oracle checks the agent at t, and the backend advances to t + dt; the run
 /// stops when the agent is within the goal tolerance, at the end of the duration, or at a
 /// numerical failure (reported in `failures`, never a panic).
 pub fn run_typed<const D: usize>(
     world: &World<D>,
+    s: Setup<D>,
     mut stepper: Box<dyn Stepper<D>>,
 ) -> Result<RunOutcome<D>, RunError>
 where
     ObstacleState<D>: Oracle<D>,
 {
     let started = Instant::now();
-    let s = setup(world)?;
     let mut controller = s.controller;
     let mut monitor = Monitor::new(s.obstacles, world.agent.radius, world.bounds);
     let dt = world.time.dt;
