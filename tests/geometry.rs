@@ -408,3 +408,49 @@ fn ten_million_queries_without_nan() {
         }
     }
 }
+
+/// Points on the plane of the smallest axis just outside its evolute, where no single term of
+/// the secular equation bounds the root away from 0 (3D: two terms of 0.7² + 0.75² > 1, each
+/// below 1): the bracket's lower end must still be positive.
+#[test]
+fn minor_plane_points_whose_terms_are_each_below_one() {
+    let e = Vector3::new(3.0, 2.0, 1.0);
+    let (dd0, dd1) = (8.0, 3.0);
+    for i in 0..200 {
+        for j in 0..200 {
+            let (r0, r1) = (i as f64 / 200.0, j as f64 / 200.0);
+            for y in [
+                Vector3::new(r0 * dd0 / e.x, r1 * dd1 / e.y, 0.0),
+                Vector3::new(r0 * dd0 / e.x, r1 * dd1 / e.y, -0.0),
+                Vector3::new(-r0 * dd0 / e.x, r1 * dd1 / e.y, 1e-300),
+            ] {
+                check_agree(&e, &y);
+            }
+        }
+    }
+}
+
+/// A coordinate that is often exactly ±0 (the degenerate planes of the secular equation).
+fn coordinate() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), Just(-0.0), -5.0f64..5.0]
+}
+
+/// A semi-axis that is often equal to another (spheroids, circles).
+fn axis() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(1.0), Just(2.0), 0.01f64..3.0]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(20000))]
+
+    /// Exact zeros and equal axes: no NaN, and the fast routine agrees with the robust one.
+    #[test]
+    fn degenerate_planes_and_equal_axes_3d(e in prop::array::uniform3(axis()), y in prop::array::uniform3(coordinate())) {
+        check_agree(&Vector3::from(e), &Vector3::from(y));
+    }
+
+    #[test]
+    fn degenerate_planes_and_equal_axes_2d(e in prop::array::uniform2(axis()), y in prop::array::uniform2(coordinate())) {
+        check_agree(&Vector2::from(e), &Vector2::from(y));
+    }
+}

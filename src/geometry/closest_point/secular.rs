@@ -108,17 +108,32 @@ impl<const D: usize> Secular<D> {
             }
             let hi = hi2.sqrt().max(lo);
             if degenerate {
+                // F(0⁺) = F0 is finite: the terms of the smallest axes vanish.
                 let mut f0 = -1.0;
+                let mut dd_min = f64::INFINITY;
                 for k in 0..D {
                     if dd[k] != 0.0 {
                         let q = c[k] / dd[k];
                         f0 += q * q;
+                        if c[k] != 0.0 {
+                            dd_min = dd_min.min(dd[k]);
+                        }
                     }
                 }
-                if f0 <= 0.0 {
-                    Kind::MinorPlane
+                // A positive lower bound of the root even when every single term is below 1
+                // (then max(c_k − D_k) ≤ 0): τ + D_k ≤ D_k (1 + τ/D_min), so
+                // F(τ) ≥ (F0 + 1)/(1 + τ/D_min)² − 1 ≥ 0 for τ ≤ D_min (√(F0 + 1) − 1).
+                let lo = if f0 > 0.0 {
+                    lo.max(dd_min * ((f0 + 1.0).sqrt() - 1.0))
                 } else {
-                    Kind::Root { lo, hi }
+                    0.0
+                };
+                if lo > 0.0 {
+                    Kind::Root { lo, hi: hi.max(lo) }
+                } else {
+                    // F0 ≤ 0, or F0 so close to 0 that the root τ is below f64 resolution:
+                    // the solution with τ = 0.
+                    Kind::MinorPlane
                 }
             } else {
                 Kind::Root { lo, hi }
