@@ -52,10 +52,16 @@ pub enum Kind {
     Far,
 }
 
+/// `(2^k, 2^−k)` for the largest power of two `2^k ≤ x`, both exact (bit operations, no
+/// division); `(1, 1)` where either would not be a normal number.
 #[inline]
-fn pow2_floor(x: f64) -> f64 {
-    let p = f64::from_bits(x.to_bits() & 0x7ff0_0000_0000_0000);
-    if p == 0.0 || !p.is_finite() { 1.0 } else { p }
+fn pow2_floor(x: f64) -> (f64, f64) {
+    let e = (x.to_bits() >> 52) & 0x7ff;
+    if (1..2046).contains(&e) {
+        (f64::from_bits(e << 52), f64::from_bits((2046 - e) << 52))
+    } else {
+        (1.0, 1.0)
+    }
 }
 
 impl<const D: usize> Secular<D> {
@@ -74,8 +80,7 @@ impl<const D: usize> Secular<D> {
                 j -= 1;
             }
         }
-        let scale = pow2_floor(semi_axes[perm[0]]);
-        let inv = 1.0 / scale;
+        let (scale, inv) = pow2_floor(semi_axes[perm[0]]);
         let mut sign = [1.0; D];
         let mut e = [0.0; D];
         let mut y = [0.0; D];
