@@ -9,9 +9,11 @@
 //!   the obstacle model and boundary velocities.
 //! - [`world`] — world files (JSON): parsing, validation, typed worlds, the paper's scenarios.
 //! - [`output`] — trajectory CSV, report JSON and SVG figures, written atomically.
+//! - [`campaign`] — seeded random worlds, campaign results, summaries, shards and merges.
 
 #![warn(missing_docs)]
 
+pub mod campaign;
 pub mod geometry;
 pub mod output;
 pub mod world;

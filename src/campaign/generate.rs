@@ -1,0 +1,300 @@
+//! The seeded generator of random worlds: `(spec, seed) → WorldFile`, the same bit for bit on
+//! any machine.
+//!
+//! Randomness comes from [`Rng`] (xoshiro256** seeded by splitmix64 from the seed alone); every
+//! number written in the world is produced from its draws with IEEE basic operations and square
+//! roots only. Orientations are drawn as angles and stored as angles (the world file holds θ,
+//! or roll/pitch/yaw), so no sine or cosine enters the generated numbers; and the placement
+//! tests use bounding spheres ([`super::sphere`]), which do not depend on orientation, so no
+//! trigonometry enters the accept/reject decisions either.
+//!
+//! The paper's assumptions hold by rejection sampling:
+//! - no two obstacles come within `obstacles.margin` of each other at any time of
+//!   `[0, duration]` (their bounding spheres do not);
+//! - start and goal stay `agent radius + start_goal.margin` away from every obstacle at every
+//!   time of `[0, duration]`;
+//! - with `bounds`, every obstacle's bounding sphere stays inside the region shrunk by
+//!   `obstacles.margin` over the duration, and start and goal are inside the region shrunk by
+//!   `start_goal.inset` (> the agent's radius);
+//! - the world passes [`WorldFile::validate`].
+//!
+//! Elements are placed one after the other (start and goal, then each obstacle), each with up
+//! to `max_attempts` draws; when one cannot be placed the world starts over with the draws
+//! that follow, up to [`MAX_RESTARTS`] times, after which the spec is reported infeasible for
+//! that seed ([`CampaignError::Infeasible`]).
+//!
+//! Shapes: the largest semi-axis `a` is drawn from `semi_axis`, the ratio `r` from
+//! `axis_ratio`, the smallest semi-axis is `a / r` (3D: the middle one uniform in between);
+//! each rate from `growth_rate` (redrawn while a semi-axis would end below a tenth of its
+//! start). Orientation: θ uniform in `[−π, π)`; in 3D roll, pitch and yaw each uniform in
+//! `[−π, π)` (uniform Euler angles, not the uniform distribution on rotations). Velocity:
+//! speed from `speed`, direction uniform. Angular velocity: speed from `angular_speed`, a
+//! random sign in 2D, a uniform axis in 3D. Centers at t = 0: uniform in the region (with
+//! `bounds`, uniform in the part of the region that keeps the bounding sphere inside over the
+//! duration).
+//!
+//! Rejection makes the distributions conditional on the assumptions: obstacles that are large,
+//! fast or growing are rarer in the worlds than the spec's ranges alone would give, the more
+//! so in a bounded domain (a 0.3 m/s obstacle cannot stay 10 s in the unit square). The
+//! ranges are therefore bounds, not distributions, of what the worlds contain.
+
+use std::f64::consts::PI;
+
+use crate::world::{AgentSpec, AngleSpec, ObstacleSpec, WorldFile};
+
+use super::error::CampaignError;
+use super::rng::Rng;
+use super::spec::{CampaignSpec, Placement};
+use super::sphere::{MovingBall, inside_box, separated};
+
+/// Restarts of a world before the spec is reported infeasible for a seed.
+pub const MAX_RESTARTS: u32 = 20;
+
+/// The name of the generated world of `seed`: `campaign-<dim>d-<seed>`.
+pub fn world_name(dimension: usize, seed: u64) -> String {
+    format!("campaign-{dimension}d-{seed}")
+}
+
+/// Generates the world of `seed` under `spec` (see the module documentation).
+///
+/// Errors: the spec is refused by [`CampaignSpec::check`] (named `campaign spec`), it is
+/// infeasible for this seed, or (a bug) the world fails validation.
+pub fn generate(spec: &CampaignSpec, seed: u64) -> Result<WorldFile, CampaignError> {
+    spec.check("campaign spec")?;
+    let mut rng = Rng::from_seed(seed);
+    let mut last = String::new();
+    for _ in 0..=MAX_RESTARTS {
+        match attempt(spec, seed, &mut rng) {
+            Ok(world) => {
+                world
+                    .validate(&world.name)
+                    .map_err(|source| CampaignError::InvalidWorld { seed, source })?;
+                return Ok(world);
+            }
+            Err(what) => last = what,
+        }
+    }
+    Err(CampaignError::Infeasible {
+        seed,
+        what: last,
+        restarts: MAX_RESTARTS,
+        attempts: spec.max_attempts,
+    })
+}
+
+/// One try at a whole world; `Err` names the element that could not be placed.
+fn attempt(spec: &CampaignSpec, seed: u64, rng: &mut Rng) -> Result<WorldFile, String> {
+    let d = spec.dimension;
+    let o = &spec.obstacles;
+    let duration = spec.time.duration;
+    let count = rng.integer(o.count[0] as u64, o.count[1] as u64) as usize;
+    let radius = rng.in_range(spec.agent.radius);
+    let max_input = spec.agent.max_input.map(|u| rng.in_range(u));
+    let (start, goal) = place_start_goal(spec, rng)
+        .ok_or_else(|| "start and goal at the requested distance".to_string())?;
+    let agent_balls = [
+        MovingBall::point(&start, radius),
+        MovingBall::point(&goal, radius),
+    ];
+
+    let mut obstacles: Vec<ObstacleSpec> = Vec::with_capacity(count);
+    let mut balls: Vec<MovingBall> = Vec::with_capacity(count);
+    for i in 0..count {
+        let mut placed = false;
+        for _ in 0..spec.max_attempts {
+            let Some(candidate) = draw_obstacle(spec, rng) else {
+                continue;
+            };
+            let ball = MovingBall::of_obstacle(
+                &candidate.center,
+                candidate.velocity.as_deref().unwrap_or(&[]),
+                &candidate.semi_axes,
+                candidate.semi_axes_rate.as_deref().unwrap_or(&[]),
+            );
+            if spec.bounds
+                && !inside_box(
+                    &ball,
+                    &spec.region.min,
+                    &spec.region.max,
+                    o.margin,
+                    duration,
+                )
+            {
+                continue;
+            }
+            if !agent_balls
+                .iter()
+                .all(|a| separated(&ball, a, spec.start_goal.margin, duration))
+            {
+                continue;
+            }
+            if !balls
+                .iter()
+                .all(|b| separated(&ball, b, o.margin, duration))
+            {
+                continue;
+            }
+            obstacles.push(ObstacleSpec {
+                name: format!("o{}", i + 1),
+                ..candidate
+            });
+            balls.push(ball);
+            placed = true;
+            break;
+        }
+        if !placed {
+            return Err(format!(
+                "obstacle {} of {count} (no free place clear of the others, the start and the goal over the duration)",
+                i + 1
+            ));
+        }
+    }
+
+    let name = world_name(d, seed);
+    Ok(WorldFile {
+        version: crate::world::file::WORLD_FILE_VERSION,
+        description: format!(
+            "Random world of a cavf campaign (seed {seed}, {d}D, {count} obstacles). Spec: {}",
+            spec.summary()
+        ),
+        name,
+        time: spec.time.clone(),
+        agent: AgentSpec {
+            position: start,
+            velocity: Some(vec![0.0; d]),
+            radius,
+            mass: spec.agent.mass,
+            max_input,
+        },
+        goal,
+        goal_tolerance: spec.goal_tolerance,
+        field: spec.field.clone(),
+        control: spec.control.clone(),
+        bounds: spec.bounds.then(|| spec.region.clone()),
+        obstacles,
+    })
+}
+
+/// Start and goal by the spec's placement rule, at least `min_distance` apart; `None` after
+/// `max_attempts` draws.
+fn place_start_goal(spec: &CampaignSpec, rng: &mut Rng) -> Option<(Vec<f64>, Vec<f64>)> {
+    let d = spec.dimension;
+    let e = spec.start_goal.inset;
+    let lo: Vec<f64> = spec.region.min.iter().map(|m| m + e).collect();
+    let hi: Vec<f64> = spec.region.max.iter().map(|m| m - e).collect();
+    for _ in 0..spec.max_attempts {
+        let mut start: Vec<f64> = (0..d).map(|k| rng.uniform(lo[k], hi[k])).collect();
+        let mut goal: Vec<f64> = (0..d).map(|k| rng.uniform(lo[k], hi[k])).collect();
+        let sides = match spec.start_goal.placement {
+            Placement::OppositeSides => Some((rng.integer(0, d as u64 - 1) as usize, rng.coin())),
+            Placement::LeftRight => Some((0, false)),
+            Placement::Uniform => None,
+        };
+        if let Some((axis, flip)) = sides {
+            let (a, b) = if flip {
+                (hi[axis], lo[axis])
+            } else {
+                (lo[axis], hi[axis])
+            };
+            start[axis] = a;
+            goal[axis] = b;
+        }
+        let dist2: f64 = start
+            .iter()
+            .zip(&goal)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum();
+        let min = spec.start_goal.min_distance;
+        if dist2 >= min * min {
+            return Some((start, goal));
+        }
+    }
+    None
+}
+
+/// One obstacle drawn from the spec's distributions (name not yet set); `None` when its
+/// semi-axes would shrink below a tenth of their start within the duration.
+fn draw_obstacle(spec: &CampaignSpec, rng: &mut Rng) -> Option<ObstacleSpec> {
+    let d = spec.dimension;
+    let o = &spec.obstacles;
+    let duration = spec.time.duration;
+    let major = rng.in_range(o.semi_axis);
+    let ratio = rng.in_range(o.axis_ratio);
+    let minor = major / ratio;
+    let semi_axes = if d == 2 {
+        vec![major, minor]
+    } else {
+        vec![major, rng.uniform(minor, major), minor]
+    };
+    let rates: Vec<f64> = (0..d).map(|_| rng.in_range(o.growth_rate)).collect();
+    if semi_axes
+        .iter()
+        .zip(&rates)
+        .any(|(s, r)| !(s + r * duration >= 0.1 * s))
+    {
+        return None;
+    }
+    let speed = rng.in_range(o.speed);
+    let velocity: Vec<f64> = rng.unit_vector(d).into_iter().map(|u| speed * u).collect();
+    let angle = |rng: &mut Rng| rng.uniform(-PI, PI);
+    let (orientation, angular_velocity) = if d == 2 {
+        let theta = angle(rng);
+        let w = rng.in_range(o.angular_speed);
+        let w = if rng.coin() { -w } else { w };
+        (AngleSpec::Scalar(theta), AngleSpec::Scalar(w))
+    } else {
+        let rpy = vec![angle(rng), angle(rng), angle(rng)];
+        let w = rng.in_range(o.angular_speed);
+        let axis = rng.unit_vector(3);
+        (
+            AngleSpec::Vector(rpy),
+            AngleSpec::Vector(axis.into_iter().map(|a| w * a).collect()),
+        )
+    };
+    let center = draw_center(spec, rng, &semi_axes, &rates, &velocity)?;
+    Some(ObstacleSpec {
+        name: String::new(),
+        center,
+        velocity: Some(velocity),
+        semi_axes,
+        semi_axes_rate: Some(rates),
+        orientation: Some(orientation),
+        angular_velocity: Some(angular_velocity),
+        d_i: None,
+        a_i: None,
+    })
+}
+
+/// The center at t = 0: uniform in the region; with `bounds`, uniform per axis in the interval
+/// that keeps the bounding sphere inside the shrunk region at t = 0 and t = duration (`None`
+/// when that interval is empty). The caller still checks the result exactly.
+fn draw_center(
+    spec: &CampaignSpec,
+    rng: &mut Rng,
+    semi_axes: &[f64],
+    rates: &[f64],
+    velocity: &[f64],
+) -> Option<Vec<f64>> {
+    let (min, max) = (&spec.region.min, &spec.region.max);
+    if !spec.bounds {
+        return Some(
+            (0..spec.dimension)
+                .map(|k| rng.uniform(min[k], max[k]))
+                .collect(),
+        );
+    }
+    let ball = MovingBall::of_obstacle(&vec![0.0; spec.dimension], velocity, semi_axes, rates);
+    let (t, m) = (spec.time.duration, spec.obstacles.margin);
+    let r_end = ball.radius + ball.rate * t;
+    let mut center = Vec::with_capacity(spec.dimension);
+    for k in 0..spec.dimension {
+        let shift = velocity[k] * t;
+        let lo = (min[k] + m + ball.radius).max(min[k] + m + r_end - shift);
+        let hi = (max[k] - m - ball.radius).min(max[k] - m - r_end - shift);
+        if !(lo <= hi) {
+            return None;
+        }
+        center.push(rng.uniform(lo, hi));
+    }
+    Some(center)
+}

@@ -1,0 +1,197 @@
+//! One line of `results.jsonl`: the outcome of one world of a campaign.
+
+use serde::{Deserialize, Serialize};
+
+use crate::output::{Report, Verdict};
+use crate::world::WorldFile;
+
+/// Why a world failed; a result lists each kind at most once, in this order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureKind {
+    /// The agent penetrated an obstacle or a wall (negative clearance on some step).
+    Collision,
+    /// The goal was not reached within the duration.
+    Timeout,
+    /// The agent left the bounds.
+    OutOfBounds,
+    /// The swept motion between two steps crossed an obstacle (tunnelling).
+    Swept,
+    /// A NaN or infinite number, or another failure the simulator reported that is none of the
+    /// other kinds.
+    Numerical,
+    /// The analytic closest point disagreed with parry's beyond the tolerance.
+    Crosscheck,
+    /// The run itself failed (the simulator returned an error or panicked); no numbers.
+    Error,
+}
+
+impl FailureKind {
+    /// Every kind, in the order of the enum.
+    pub const ALL: [FailureKind; 7] = [
+        FailureKind::Collision,
+        FailureKind::Timeout,
+        FailureKind::OutOfBounds,
+        FailureKind::Swept,
+        FailureKind::Numerical,
+        FailureKind::Crosscheck,
+        FailureKind::Error,
+    ];
+
+    /// The kinds of a report's failures: timeout, collision, swept and out-of-bounds from the
+    /// report's counters; crosscheck from a failure message about the closest-point
+    /// discrepancy (the wording of [`Report::criteria_failures`]); numerical for a non-finite
+    /// number in the report or a failure message that is none of those criteria.
+    pub fn classify(report: &Report) -> Vec<FailureKind> {
+        let mut kinds = Vec::new();
+        if report.penetration_steps > 0 {
+            kinds.push(FailureKind::Collision);
+        }
+        if !report.reached_goal {
+            kinds.push(FailureKind::Timeout);
+        }
+        if report.left_bounds_steps > 0 {
+            kinds.push(FailureKind::OutOfBounds);
+        }
+        if report.swept_violations > 0 {
+            kinds.push(FailureKind::Swept);
+        }
+        const CRITERIA: [&str; 4] = [
+            "did not reach the goal",
+            "penetration on",
+            "swept-motion violations",
+            "outside the bounds on",
+        ];
+        let mut crosscheck = false;
+        let mut other = report.first_non_finite().is_some();
+        for f in &report.failures {
+            if f.contains("closest-point discrepancy") {
+                crosscheck = true;
+            } else if !CRITERIA.iter().any(|c| f.contains(c)) {
+                other = true;
+            }
+        }
+        if other {
+            kinds.push(FailureKind::Numerical);
+        }
+        if crosscheck {
+            kinds.push(FailureKind::Crosscheck);
+        }
+        kinds.sort();
+        kinds
+    }
+}
+
+/// The outcome of one world (one line of `results.jsonl`). Holds no wall-clock time, so the
+/// same world gives the same line on every run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldResult {
+    /// The world's seed.
+    pub seed: u64,
+    /// The world's name (`campaign-<dim>d-<seed>`).
+    pub world: String,
+    /// Pass or fail.
+    pub verdict: Verdict,
+    /// The kinds of failure (empty on a pass), each once, in [`FailureKind`] order.
+    pub failures: Vec<FailureKind>,
+    /// Smallest clearance over the run, m; null when there was nothing to collide with or the
+    /// run failed.
+    pub min_clearance: Option<f64>,
+    /// Time to reach the goal, s; null if never.
+    pub time_to_goal: Option<f64>,
+    /// Path length / straight-line distance from start to goal; null when the two coincide or
+    /// the run failed.
+    pub path_ratio: Option<f64>,
+    /// Control effort `∫‖u‖² dt`, m²/s³; null when the run failed or it is not finite.
+    pub control_effort: Option<f64>,
+    /// Steps on which the input was saturated; null when the run failed.
+    pub saturated_steps: Option<u64>,
+    /// The simulator's failure messages (or the run's error).
+    pub details: Vec<String>,
+}
+
+/// `Some(x)` for a finite `x`.
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl WorldResult {
+    /// The result of a run of `world` (generated from `seed`) that produced `report` and the
+    /// control effort `control_effort = ∫‖u‖² dt`.
+    ///
+    /// Non-finite numbers are written as null and make the result a failure of kind
+    /// [`FailureKind::Numerical`] (JSON cannot hold them).
+    pub fn from_report(seed: u64, world: &WorldFile, report: &Report, control_effort: f64) -> Self {
+        let straight: f64 = world
+            .agent
+            .position
+            .iter()
+            .zip(&world.goal)
+            .map(|(p, g)| (g - p) * (g - p))
+            .sum::<f64>()
+            .sqrt();
+        let path_ratio = if straight > 0.0 {
+            finite(report.path_length / straight)
+        } else {
+            None
+        };
+        let mut failures = FailureKind::classify(report);
+        let mut details = report.failures.clone();
+        if !control_effort.is_finite() && !failures.contains(&FailureKind::Numerical) {
+            failures.push(FailureKind::Numerical);
+            failures.sort();
+            details.push(format!("control effort is not finite: {control_effort}"));
+        }
+        let verdict = if failures.is_empty() && report.verdict == Verdict::Pass {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        };
+        if verdict == Verdict::Fail && failures.is_empty() {
+            // A failing report without a recognisable reason.
+            failures.push(FailureKind::Numerical);
+        }
+        Self {
+            seed,
+            world: world.name.clone(),
+            verdict,
+            failures,
+            min_clearance: report.min_clearance.and_then(finite),
+            time_to_goal: report.time_to_goal.and_then(finite),
+            path_ratio,
+            control_effort: finite(control_effort),
+            saturated_steps: Some(report.saturated_steps),
+            details,
+        }
+    }
+
+    /// The result of a world whose run did not complete: `message` says why.
+    pub fn from_error(seed: u64, world: &str, message: impl Into<String>) -> Self {
+        Self {
+            seed,
+            world: world.to_string(),
+            verdict: Verdict::Fail,
+            failures: vec![FailureKind::Error],
+            min_clearance: None,
+            time_to_goal: None,
+            path_ratio: None,
+            control_effort: None,
+            saturated_steps: None,
+            details: vec![message.into()],
+        }
+    }
+
+    /// Whether the world passed.
+    pub fn passed(&self) -> bool {
+        self.verdict == Verdict::Pass
+    }
+
+    /// The result as one line of JSON, with its final newline.
+    pub fn to_line(&self) -> String {
+        // Plain struct, string keys, only finite numbers: serialising cannot fail.
+        let mut s = serde_json::to_string(self).unwrap_or_default();
+        s.push('\n');
+        s
+    }
+}

@@ -1,0 +1,164 @@
+//! Running a campaign: generate each world, run it through a caller-supplied simulator in
+//! parallel, record one line per world, and summarise.
+//!
+//! The output directory holds `spec.json` (the full spec: a resumed or merged campaign must
+//! have the same), `results.jsonl` (one line per finished world, in completion order),
+//! `failures/<seed>.json` (the world file of every failing world, written before its result
+//! line, so that `cavf run` replays it), `summary.json` and `min_clearance.svg` (written
+//! atomically at the end).
+
+use std::collections::BTreeSet;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
+
+use crate::output::Report;
+use crate::world::WorldFile;
+
+use super::error::CampaignError;
+use super::generate::generate;
+use super::histogram::{HISTOGRAM_FILE, plot_clearance_histogram};
+use super::jsonl::{RESULTS_FILE, ResultsWriter, read_results};
+use super::merge::recorded_spec;
+use super::progress::Progress;
+use super::results::WorldResult;
+use super::resume::not_in;
+use super::spec::CampaignSpec;
+use super::summary::{SUMMARY_FILE, Summary, canonical_results};
+
+/// The spec's file name in a campaign directory.
+pub const SPEC_FILE: &str = "spec.json";
+/// The directory of failing worlds in a campaign directory.
+pub const FAILURES_DIR: &str = "failures";
+
+/// Runs the campaign of `spec` over `seeds` in `out_dir` with `jobs` worker threads (0: one
+/// per core), showing progress on stderr if `progress`.
+///
+/// `run_one` simulates one world and returns its report and control effort `∫‖u‖² dt`, or an
+/// error message (recorded as a failure of kind `error`; so is a panic of `run_one`).
+///
+/// Resumes: seeds that already have a line in `out_dir/results.jsonl` are not run again
+/// (a partial last line left by an interruption is cut off and its world rerun); `out_dir`
+/// must not hold a campaign of another spec ([`CampaignError::SpecMismatch`]). Each finished
+/// world's line is appended and flushed at once, so interrupting keeps every finished line.
+/// A seed for which the spec is infeasible stops the campaign with that error (lines already
+/// written are kept).
+///
+/// Returns the summary of the results for `seeds` (lines of other seeds in the file are kept
+/// but not counted), which is also written to `summary.json` with the histogram.
+pub fn run_campaign<F>(
+    spec: &CampaignSpec,
+    seeds: &[u64],
+    out_dir: &Path,
+    jobs: usize,
+    progress: bool,
+    run_one: F,
+) -> Result<Summary, CampaignError>
+where
+    F: Fn(&WorldFile) -> Result<(Report, f64), String> + Sync,
+{
+    spec.check("campaign spec")?;
+    prepare_dir(spec, out_dir)?;
+    let (writer, content) = ResultsWriter::open(&out_dir.join(RESULTS_FILE))?;
+    let done: BTreeSet<u64> = content.results.iter().map(|r| r.seed).collect();
+    let pending = not_in(seeds, &done);
+    let requested: BTreeSet<u64> = seeds.iter().copied().collect();
+    let already = requested.len() - pending.len();
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CampaignError::Pool {
+            jobs,
+            message: e.to_string(),
+        })?;
+    let writer = Mutex::new(writer);
+    let failed = AtomicU64::new(0);
+    let bar = Progress::new(progress, requested.len() as u64, already as u64);
+    let failures = out_dir.join(FAILURES_DIR);
+    let outcome = pool.install(|| {
+        pending.par_iter().try_for_each(|&seed| {
+            let world = generate(spec, seed)?;
+            let result = match catch_unwind(AssertUnwindSafe(|| run_one(&world))) {
+                Ok(Ok((report, effort))) => WorldResult::from_report(seed, &world, &report, effort),
+                Ok(Err(message)) => WorldResult::from_error(seed, &world.name, message),
+                Err(panic) => {
+                    let what = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "unknown panic".into());
+                    WorldResult::from_error(seed, &world.name, format!("the run panicked: {what}"))
+                }
+            };
+            if !result.passed() {
+                crate::output::write_bytes_atomically(
+                    &failures.join(format!("{seed}.json")),
+                    world.to_json().as_bytes(),
+                )?;
+            }
+            writer
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .append(&result)?;
+            let so_far = if result.passed() {
+                failed.load(Ordering::Relaxed)
+            } else {
+                failed.fetch_add(1, Ordering::Relaxed) + 1
+            };
+            bar.tick(!result.passed(), so_far);
+            Ok::<(), CampaignError>(())
+        })
+    });
+    bar.finish();
+    outcome?;
+    drop(writer);
+
+    let content = read_results(&out_dir.join(RESULTS_FILE))?;
+    let ours: Vec<WorldResult> = content
+        .results
+        .into_iter()
+        .filter(|r| requested.contains(&r.seed))
+        .collect();
+    let path = out_dir.join(RESULTS_FILE).display().to_string();
+    let ours = canonical_results(ours, |i| format!("{path} (result #{})", i + 1))?;
+    write_summary_files(out_dir, &ours)
+}
+
+/// Creates `out_dir` and `failures/`, and records the spec in `spec.json` (or checks that the
+/// recorded one is the same).
+fn prepare_dir(spec: &CampaignSpec, out_dir: &Path) -> Result<(), CampaignError> {
+    let failures = out_dir.join(FAILURES_DIR);
+    std::fs::create_dir_all(&failures).map_err(|e| CampaignError::io(&failures, e))?;
+    match recorded_spec(out_dir)? {
+        Some(recorded) if recorded != *spec => Err(CampaignError::SpecMismatch {
+            path: out_dir.join(SPEC_FILE),
+        }),
+        Some(_) => Ok(()),
+        None => {
+            crate::output::write_bytes_atomically(
+                &out_dir.join(SPEC_FILE),
+                spec.to_json().as_bytes(),
+            )?;
+            Ok(())
+        }
+    }
+}
+
+/// Writes `summary.json` and the clearance histogram of `results` into `dir`, atomically, and
+/// returns the summary.
+pub fn write_summary_files(dir: &Path, results: &[WorldResult]) -> Result<Summary, CampaignError> {
+    let summary = Summary::from_results(results)?;
+    summary.write(&dir.join(SUMMARY_FILE))?;
+    let mut clearances: Vec<(u64, f64)> = results
+        .iter()
+        .filter_map(|r| r.min_clearance.map(|c| (r.seed, c)))
+        .collect();
+    clearances.sort_by_key(|(seed, _)| *seed);
+    let values: Vec<f64> = clearances.into_iter().map(|(_, c)| c).collect();
+    plot_clearance_histogram(&dir.join(HISTOGRAM_FILE), &values)?;
+    Ok(summary)
+}
