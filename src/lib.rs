@@ -16,10 +16,12 @@
 //! - [`world`] — world files (JSON): parsing, validation, typed worlds, the paper's scenarios.
 //! - [`output`] — trajectory CSV, report JSON and SVG figures, written atomically.
 //! - [`run`] — the simulation loop, its Rapier and RK4 backends, and the per-step oracle.
+//! - [`campaign`] — seeded random worlds in parallel, with statistics, shards and resume.
 //! - [`cli`] — the `cavf` command line.
 
 #![warn(missing_docs)]
 
+pub mod campaign;
 pub mod cli;
 pub mod control;
 pub mod convert;
