@@ -694,6 +694,7 @@ fn result_lines_hold_only_finite_numbers_and_classify_failures() {
         "outside the bounds on 3 steps".into(),
     ];
     report.left_bounds_steps = 3;
+    report.closest_point_violations = 2;
     report.reached_goal = true;
     report.time_to_goal = Some(4.0);
     report.verdict = Verdict::Fail;
@@ -784,7 +785,10 @@ fn fake_report(world: &WorldFile) -> Report {
         swept_violations: 0,
         left_bounds_steps: 0,
         closest_point_max_discrepancy: Some(1e-12),
+        closest_point_violations: 0,
         rapier_intersection_steps: None,
+        rapier_oracle_disagreement_steps: None,
+        numerical_failure: None,
         max_input_norm: 1.0,
         saturated_steps: 0,
         path_length: straight * (1.0 + 0.1 * n as f64),

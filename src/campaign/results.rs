@@ -38,10 +38,9 @@ impl FailureKind {
         FailureKind::Error,
     ];
 
-    /// The kinds of a report's failures: timeout, collision, swept and out-of-bounds from the
-    /// report's counters; crosscheck from a failure message about the closest-point
-    /// discrepancy (the wording of [`Report::criteria_failures`]); numerical for a non-finite
-    /// number in the report or a failure message that is none of those criteria.
+    /// The kinds of a report's failures, from its structured fields: timeout, collision,
+    /// swept and out-of-bounds from the counters, crosscheck from `closest_point_violations`,
+    /// numerical from `numerical_failure` or a non-finite number in the report.
     pub fn classify(report: &Report) -> Vec<FailureKind> {
         let mut kinds = Vec::new();
         if report.penetration_steps > 0 {
@@ -56,25 +55,10 @@ impl FailureKind {
         if report.swept_violations > 0 {
             kinds.push(FailureKind::Swept);
         }
-        const CRITERIA: [&str; 4] = [
-            "did not reach the goal",
-            "penetration on",
-            "swept-motion violations",
-            "outside the bounds on",
-        ];
-        let mut crosscheck = false;
-        let mut other = report.first_non_finite().is_some();
-        for f in &report.failures {
-            if f.contains("closest-point discrepancy") {
-                crosscheck = true;
-            } else if !CRITERIA.iter().any(|c| f.contains(c)) {
-                other = true;
-            }
-        }
-        if other {
+        if report.numerical_failure.is_some() || report.first_non_finite().is_some() {
             kinds.push(FailureKind::Numerical);
         }
-        if crosscheck {
+        if report.closest_point_violations > 0 {
             kinds.push(FailureKind::Crosscheck);
         }
         kinds.sort();

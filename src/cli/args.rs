@@ -33,6 +33,20 @@ pub enum Command {
     /// Draw the field of a 2D world as arrows at a time t (SVG).
     #[command(after_help = "Example:\n  cavf field moving_ellipse --time 1.5 --out field.svg")]
     Field(FieldArgs),
+    /// Run many seeded random worlds (a campaign spec, or the built-in default of a dimension)
+    /// in parallel through Rapier and the oracle; write results.jsonl, summary.json, a
+    /// histogram of the minimum clearance, and every failing world as failures/SEED.json.
+    /// Re-running with the same arguments resumes.
+    #[command(
+        after_help = "Examples:\n  cavf campaign --count 200\n  cavf campaign --dimension 3 --count 1000 --jobs 2 --out c3\n  cavf campaign my_spec.json --count 10000 --seed 0 --shard auto/16 --out shard\n  cavf run c3/failures/17.json   # replay a failure"
+    )]
+    Campaign(CampaignArgs),
+    /// Merge the output directories of the shards of one campaign into one summary.
+    #[command(
+        name = "campaign-merge",
+        after_help = "Example:\n  cavf campaign-merge shard-0 shard-1 shard-2 --out merged"
+    )]
+    CampaignMerge(MergeArgs),
     /// List the built-in worlds.
     #[command(after_help = "Example:\n  cavf worlds")]
     Worlds,
@@ -103,4 +117,41 @@ pub struct FieldArgs {
     /// Arrows per side of the grid.
     #[arg(long, default_value_t = 25)]
     pub grid: usize,
+}
+
+/// Arguments of `cavf campaign`.
+#[derive(Debug, Args)]
+pub struct CampaignArgs {
+    /// A campaign spec (JSON); default: the built-in spec of `--dimension`.
+    pub spec: Option<PathBuf>,
+    /// The dimension of the built-in default spec (when no SPEC is given).
+    #[arg(long, default_value_t = 2)]
+    pub dimension: usize,
+    /// Number of worlds (seeds `seed .. seed + count`).
+    #[arg(long, default_value_t = 200)]
+    pub count: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
+    /// The output directory.
+    #[arg(long, default_value = "campaign")]
+    pub out: PathBuf,
+    /// Run the K-th of N disjoint slices of the seeds (`K/N`, K from 0), or `auto/N` to take K
+    /// from `SLURM_ARRAY_TASK_ID` or `JOB_COMPLETION_INDEX`.
+    #[arg(long)]
+    pub shard: Option<String>,
+}
+
+/// Arguments of `cavf campaign-merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard output directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the merged results.jsonl, summary.json and histogram.
+    #[arg(long)]
+    pub out: PathBuf,
 }

@@ -6,6 +6,7 @@
 //! naming the file and the JSON path, and no output file written.
 
 pub mod args;
+pub mod campaign_cmd;
 pub mod field_cmd;
 pub mod resolve;
 pub mod run_cmd;
@@ -49,6 +50,8 @@ pub fn main_with(cli: Cli) -> Result<i32, CliError> {
         Command::Run(a) => run_cmd::run(&a),
         Command::Validate(a) => validate_cmd::validate(&a),
         Command::Field(a) => field_cmd::field(&a),
+        Command::Campaign(a) => campaign_cmd::campaign(&a),
+        Command::CampaignMerge(a) => campaign_cmd::merge(&a),
         Command::Worlds => worlds_cmd::list(),
         Command::Show { name } => worlds_cmd::show(&name),
     }

@@ -63,9 +63,20 @@ pub struct Report {
     /// Largest difference between the analytic closest-point distance and parry's, m; null
     /// when the cross-check did not run.
     pub closest_point_max_discrepancy: Option<f64>,
+    /// Number of agent–obstacle checks in which the analytic distance left the certified
+    /// interval of parry's GJK (the cross-check's own tolerance).
+    #[serde(default)]
+    pub closest_point_violations: u64,
     /// Number of steps on which Rapier reported an intersection of the agent with an obstacle;
     /// null for a backend without Rapier.
     pub rapier_intersection_steps: Option<u64>,
+    /// Number of steps on which Rapier's intersection flag and the oracle's verdict differ;
+    /// null for a backend without Rapier.
+    #[serde(default)]
+    pub rapier_oracle_disagreement_steps: Option<u64>,
+    /// The numerical failure (NaN, divergence) that stopped the run, if any.
+    #[serde(default)]
+    pub numerical_failure: Option<String>,
     /// Largest `‖u‖` applied, m/s².
     pub max_input_norm: f64,
     /// Number of steps on which `u` was saturated to `ū`.
@@ -112,6 +123,12 @@ impl Report {
             failures.push(format!(
                 "outside the bounds on {} steps",
                 self.left_bounds_steps
+            ));
+        }
+        if self.closest_point_violations > 0 {
+            failures.push(format!(
+                "closest-point cross-check: the analytic distance left GJK's certified interval {} times",
+                self.closest_point_violations
             ));
         }
         if let Some(d) = self.closest_point_max_discrepancy

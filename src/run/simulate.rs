@@ -163,6 +163,7 @@ where
     let (mut reached, mut time_to_goal) = (false, None);
     let (mut max_u, mut saturated, mut effort, mut path) = (0.0f64, 0u64, 0.0, 0.0);
     let mut engine = None;
+    let mut numerical: Option<String> = None;
     let mut done_steps = 0;
     for k in 0..=steps {
         let t = k as f64 * dt;
@@ -180,7 +181,7 @@ where
         let out = match out {
             Ok(o) => o,
             Err(why) => {
-                failures.push(format!("numerical failure at t = {t} (step {k}): {why}"));
+                numerical = Some(format!("numerical failure at t = {t} (step {k}): {why}"));
                 samples.push(Sample {
                     t,
                     position: state.position,
@@ -216,13 +217,12 @@ where
         let next = match next {
             Ok(n) if finite(&n.position) && finite(&n.velocity) => n,
             Ok(_) => {
-                failures.push(format!(
-                    "numerical failure at t = {t} (step {k}): non-finite state after the step"
-                ));
+                let why = "non-finite state after the step";
+                numerical = Some(format!("numerical failure at t = {t} (step {k}): {why}"));
                 break;
             }
             Err(e) => {
-                failures.push(format!("numerical failure at t = {t} (step {k}): {e}"));
+                numerical = Some(format!("numerical failure at t = {t} (step {k}): {e}"));
                 break;
             }
         };
@@ -235,6 +235,7 @@ where
         state = next;
         done_steps = k + 1;
     }
+    failures.extend(numerical.clone());
     let f = monitor.findings.clone();
     let name = |i: usize| monitor.name(i).to_string();
     if !reached && failures.is_empty() {
@@ -257,12 +258,6 @@ where
         failures.push(format!(
             "first swept violation: {} during the step from t = {t} (step {k}), at {toi:.3} of the step",
             name(i)
-        ));
-    }
-    if f.crosscheck_violations > 0 {
-        failures.push(format!(
-            "closest-point cross-check: the analytic distance left GJK's certified interval {} times",
-            f.crosscheck_violations
         ));
     }
     if f.oracle_errors > 0 {
@@ -289,9 +284,14 @@ where
         swept_violations: f.swept_violations,
         left_bounds_steps: f.left_bounds_steps,
         closest_point_max_discrepancy: f.closest_point_max_discrepancy,
+        closest_point_violations: f.crosscheck_violations,
         rapier_intersection_steps: stepper
             .engine_intersection()
             .map(|_| f.engine_intersection_steps),
+        rapier_oracle_disagreement_steps: stepper
+            .engine_intersection()
+            .map(|_| f.engine_disagreement_steps),
+        numerical_failure: numerical,
         max_input_norm: max_u,
         saturated_steps: saturated,
         path_length: path,
