@@ -5,7 +5,10 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn cavf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cavf")).args(args).output().expect("cavf runs")
+    Command::new(env!("CARGO_BIN_EXE_cavf"))
+        .args(args)
+        .output()
+        .expect("cavf runs")
 }
 
 fn lines(dir: &Path) -> Vec<serde_json::Value> {
@@ -21,8 +24,15 @@ fn small_campaign_resume_shards_and_replay() {
     let tmp = tempfile::tempdir().unwrap();
     let whole = tmp.path().join("whole");
     let w = whole.to_str().unwrap();
-    let o = cavf(&["campaign", "--count", "60", "--seed", "0", "--jobs", "2", "--out", w]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cavf(&[
+        "campaign", "--count", "60", "--seed", "0", "--jobs", "2", "--out", w,
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let results = lines(&whole);
     assert_eq!(results.len(), 60);
     let summary = std::fs::read_to_string(whole.join("summary.json")).unwrap();
@@ -31,18 +41,38 @@ fn small_campaign_resume_shards_and_replay() {
     assert!(whole.join("min_clearance.svg").exists());
 
     // Re-running resumes: nothing is run again, the summary is the same bytes.
-    let o = cavf(&["campaign", "--count", "60", "--seed", "0", "--jobs", "2", "--out", w]);
+    let o = cavf(&[
+        "campaign", "--count", "60", "--seed", "0", "--jobs", "2", "--out", w,
+    ]);
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(lines(&whole).len(), 60);
-    assert_eq!(std::fs::read_to_string(whole.join("summary.json")).unwrap(), summary);
+    assert_eq!(
+        std::fs::read_to_string(whole.join("summary.json")).unwrap(),
+        summary
+    );
 
     // Two shards merged give the unsharded summary, byte for byte.
     let mut dirs = Vec::new();
     for k in 0..2 {
         let d = tmp.path().join(format!("shard{k}"));
         let shard = format!("{k}/2");
-        let o = cavf(&["campaign", "--count", "60", "--seed", "0", "--shard", &shard, "--out", d.to_str().unwrap()]);
-        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = cavf(&[
+            "campaign",
+            "--count",
+            "60",
+            "--seed",
+            "0",
+            "--shard",
+            &shard,
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         dirs.push(d);
     }
     let merged = tmp.path().join("merged");
@@ -53,8 +83,16 @@ fn small_campaign_resume_shards_and_replay() {
         "--out",
         merged.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(std::fs::read_to_string(merged.join("summary.json")).unwrap(), summary);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(merged.join("summary.json")).unwrap(),
+        summary
+    );
 
     // Every failing world is on disk and replays to the same verdict and clearance (seeds 0..60
     // of the default 2D spec hold failures: 30 and 37 collide, so this is not vacuous).
@@ -64,10 +102,16 @@ fn small_campaign_resume_shards_and_replay() {
         let seed = r["seed"].as_u64().unwrap();
         let file = whole.join("failures").join(format!("{seed}.json"));
         let out = tmp.path().join(format!("replay{seed}"));
-        let o = cavf(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let o = cavf(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         assert_eq!(o.status.code(), Some(1), "seed {seed} did not fail again");
         let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                .unwrap();
         assert_eq!(report["verdict"], "fail");
         assert_eq!(report["min_clearance"], r["min_clearance"], "seed {seed}");
     }
@@ -77,13 +121,35 @@ fn small_campaign_resume_shards_and_replay() {
 fn a_bad_spec_is_rejected_with_its_path() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = tmp.path().join("spec.json");
-    std::fs::write(&spec, r#"{ "dimension": 2, "obstacles": { "count": [3, "many"] } }"#).unwrap();
+    std::fs::write(
+        &spec,
+        r#"{ "dimension": 2, "obstacles": { "count": [3, "many"] } }"#,
+    )
+    .unwrap();
     let out = tmp.path().join("out");
-    let o = cavf(&["campaign", spec.to_str().unwrap(), "--count", "5", "--out", out.to_str().unwrap()]);
+    let o = cavf(&[
+        "campaign",
+        spec.to_str().unwrap(),
+        "--count",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("spec.json") && err.contains("obstacles.count"), "{err}");
+    assert!(
+        err.contains("spec.json") && err.contains("obstacles.count"),
+        "{err}"
+    );
     assert!(!out.exists());
-    let o = cavf(&["campaign", "--shard", "3/2", "--count", "5", "--out", out.to_str().unwrap()]);
+    let o = cavf(&[
+        "campaign",
+        "--shard",
+        "3/2",
+        "--count",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
 }

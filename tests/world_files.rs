@@ -566,6 +566,8 @@ fn world_file() -> impl Strategy<Value = WorldFile> {
                     control: cavf::world::ControlSpec {
                         kp,
                         kv,
+                        // Both values of the flag go through the round trip.
+                        time_derivative: gradient_step.is_some(),
                         gradient_step,
                     },
                     bounds: bounds.map(|(min, max)| cavf::world::BoundsSpec { min, max }),

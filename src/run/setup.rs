@@ -53,6 +53,7 @@ pub fn setup<const D: usize>(world: &World<D>) -> Result<Setup<D>, RunError> {
         .map_err(err)?;
     let controller = Cavf::new(scene, world.control.kp, world.control.kv)
         .and_then(|c| c.with_gradient_step(world.control.gradient_step))
+        .and_then(|c| c.with_time_derivative(world.control.time_derivative, None))
         .map_err(err)?;
     Ok(Setup {
         controller,

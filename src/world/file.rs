@@ -198,6 +198,14 @@ pub struct ControlSpec {
     /// Central-difference step `δ` for `∇h`, or null for `d_i / 100`.
     #[serde(default)]
     pub gradient_step: Option<f64>,
+    /// Add the explicit time derivative `∂h/∂t` to `ḣ` (design.md, "Control law"; the paper
+    /// drops it). Default false; omitted from the JSON when false.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub time_derivative: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl Default for ControlSpec {
@@ -206,6 +214,7 @@ impl Default for ControlSpec {
             kp: kp(),
             kv: kv(),
             gradient_step: None,
+            time_derivative: false,
         }
     }
 }

@@ -109,6 +109,8 @@ pub struct ControlParams {
     pub kv: f64,
     /// Central-difference step for `∇h`, or `None` for `d_i / 100` (design.md, "Control law").
     pub gradient_step: Option<f64>,
+    /// Whether `ḣ` includes the explicit time derivative `∂h/∂t` (off: the paper's law).
+    pub time_derivative: bool,
 }
 
 /// An axis-aligned box domain, `min < max` componentwise.

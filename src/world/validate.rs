@@ -269,6 +269,7 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
             positive,
             "a number > 0 or null",
         )?,
+        time_derivative: f.control.time_derivative,
     };
 
     // Bounds.
