@@ -227,3 +227,74 @@ fn oracle_flags_a_tunnel_through_a_thin_wall() {
     let r = run_with(&w, BackendKind::Rapier).report().clone();
     assert_eq!(r.swept_violations, 0, "{r:?}");
 }
+
+/// A controller that ignores the obstacles (PD to the goal) drives through single_ellipse's
+/// obstacle: the loop runs it through the same `Controller` trait, the oracle reports the
+/// penetration (which obstacle, when, how deep), and Rapier's intersection events agree.
+#[test]
+fn another_controller_in_the_same_world_is_judged_by_the_same_oracle() {
+    use cavf::run::rapier::Rapier2d;
+    use cavf::run::setup::setup;
+    use cavf::run::{Stepper, run_with};
+    use cavf::sim::controller::{ControlOutput, Controller};
+    use cavf::sim::ode::AgentState;
+    use nalgebra::Vector2;
+
+    struct GoalSeeker(Vector2<f64>);
+    impl Controller<2> for GoalSeeker {
+        fn control(
+            &mut self,
+            _t: f64,
+            p: &Vector2<f64>,
+            v: &Vector2<f64>,
+        ) -> Result<ControlOutput<2>, cavf::field::FieldError> {
+            let u = (self.0 - p) * 4.0 - v * 4.0;
+            Ok(ControlOutput {
+                u,
+                h: Vector2::zeros(),
+                saturated: false,
+            })
+        }
+    }
+    let AnyWorld::Two(w) = world("single_ellipse") else {
+        panic!()
+    };
+    let obstacles = setup(&w).unwrap().obstacles;
+    let start = AgentState {
+        position: w.agent.position,
+        velocity: w.agent.velocity,
+    };
+    let steppers: Vec<Box<dyn Stepper<2>>> = vec![
+        Box::new(Rapier2d::new(&start, w.agent.radius, w.agent.mass, &obstacles).unwrap()),
+        Box::new(cavf::run::ode::OdeStepper),
+    ];
+    for stepper in steppers {
+        let name = stepper.name();
+        let out = run_with(&w, &mut GoalSeeker(w.goal), obstacles.clone(), stepper).unwrap();
+        let r = &out.report;
+        assert_eq!(r.verdict, Verdict::Fail, "{name}");
+        assert!(r.penetration_steps > 10, "{name}: {r:?}");
+        assert!(
+            r.max_penetration_depth > 0.05,
+            "{name}: {}",
+            r.max_penetration_depth
+        );
+        assert!(
+            r.failures
+                .iter()
+                .any(|f| f.contains("first penetration: e1")),
+            "{name}: {:?}",
+            r.failures
+        );
+        if name == "rapier" {
+            // Rapier's own intersection events see the same steps, up to the touching band.
+            let engine = r.rapier_intersection_steps.unwrap();
+            assert!(
+                engine.abs_diff(r.penetration_steps) <= 2,
+                "rapier {engine} vs oracle {}",
+                r.penetration_steps
+            );
+            assert!(r.rapier_oracle_disagreement_steps.unwrap() <= 2);
+        }
+    }
+}

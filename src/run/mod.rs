@@ -20,5 +20,5 @@ pub mod simulate;
 pub mod stepper;
 
 pub use error::RunError;
-pub use simulate::{AnyOutcome, BackendKind, RunOptions, RunOutcome, run, run_typed};
+pub use simulate::{AnyOutcome, BackendKind, RunOptions, RunOutcome, run, run_typed, run_with};
 pub use stepper::Stepper;

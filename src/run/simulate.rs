@@ -139,21 +139,37 @@ fn finite<const D: usize>(v: &SVector<f64, D>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// Runs a typed world, set up as `s` ([`setup`]), through `stepper`: at each step k (time t = k·dt) the controller gives
-/// `u(t, P, V)`, the oracle checks the agent at t, and the backend advances to t + dt; the run
-/// stops when the agent is within the goal tolerance, at the end of the duration, or at a
-/// numerical failure (reported in `failures`, never a panic).
+/// Runs a typed world with the CAVF controller and every obstacle of its [`Setup`] through
+/// `stepper` (see [`run_with`]).
 pub fn run_typed<const D: usize>(
     world: &World<D>,
     s: Setup<D>,
+    stepper: Box<dyn Stepper<D>>,
+) -> Result<RunOutcome<D>, RunError>
+where
+    ObstacleState<D>: Oracle<D>,
+{
+    let mut controller = s.controller;
+    run_with(world, &mut controller, s.obstacles, stepper)
+}
+
+/// Runs a typed world with any controller (the loop reaches it only through the
+/// [`Controller`] trait, so other controllers run in the same worlds under the same oracle),
+/// watching `obstacles` (walls included) through `stepper`: at each step k (time t = k·dt) the
+/// oracle checks the agent at t, the controller gives `u(t, P, V)`, and the backend advances to
+/// t + dt; the run stops when the agent is within the goal tolerance, at the end of the
+/// duration, or at a numerical failure (reported in `failures`, never a panic).
+pub fn run_with<const D: usize>(
+    world: &World<D>,
+    controller: &mut dyn Controller<D>,
+    obstacles: Vec<(String, Obstacle<D>)>,
     mut stepper: Box<dyn Stepper<D>>,
 ) -> Result<RunOutcome<D>, RunError>
 where
     ObstacleState<D>: Oracle<D>,
 {
     let started = Instant::now();
-    let mut controller = s.controller;
-    let mut monitor = Monitor::new(s.obstacles, world.agent.radius, world.bounds);
+    let mut monitor = Monitor::new(obstacles, world.agent.radius, world.bounds);
     let dt = world.time.dt;
     let steps = world.time.steps();
     let mut state = initial(world);
@@ -212,7 +228,7 @@ where
             break;
         }
         let clock = Instant::now();
-        let next = stepper.step(&mut controller, t, dt, &state, &out.u);
+        let next = stepper.step(controller, t, dt, &state, &out.u);
         timing.physics_s += clock.elapsed().as_secs_f64();
         let next = match next {
             Ok(n) if finite(&n.position) && finite(&n.velocity) => n,
