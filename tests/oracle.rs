@@ -165,7 +165,9 @@ proptest! {
         let expect = state.center
             + state.rotation * s.component_mul(&s).component_mul(&qtd)
                 / s.component_mul(&qtd).norm();
-        prop_assert!((world - expect).norm() <= eta(s.max() + state.center.norm()));
+        // As in 3D: the rotation's rounding amplified by the support's conditioning.
+        let conditioning = s.max() * s.max() / s.min();
+        prop_assert!((world - expect).norm() <= eta(s.max() + state.center.norm() + conditioning));
     }
 
     /// As the 2D test, with a latitude–longitude grid of the unit sphere in the body
@@ -202,7 +204,11 @@ proptest! {
         let expect = state.center
             + state.rotation * s.component_mul(&s).component_mul(&qtd)
                 / s.component_mul(&qtd).norm();
-        prop_assert!((world - expect).norm() <= eta(s.max() + state.center.norm()));
+        // parry rotates with a quaternion (converted from Q, a few ulps off), and the support
+        // function amplifies an error δ of its direction by up to ‖∂σ/∂u‖ ≤ s_max²/s_min (a
+        // needle seen side-on): the bound is that conditioning times the rounding allowance.
+        let conditioning = s.max() * s.max() / s.min();
+        prop_assert!((world - expect).norm() <= eta(s.max() + state.center.norm() + conditioning));
     }
 }
 
