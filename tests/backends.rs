@@ -298,3 +298,34 @@ fn another_controller_in_the_same_world_is_judged_by_the_same_oracle() {
         }
     }
 }
+
+/// The oracle's clearance column (GJK, with its bounding-ball broad phase) is the distance to
+/// the nearest obstacle or wall at every step: it matches the exact minimum over all obstacles
+/// (analytic routine) to GJK's accuracy, so the broad phase never skips the nearest one.
+#[test]
+fn clearance_column_is_the_distance_to_the_nearest_obstacle() {
+    fn check<const D: usize>(name: &str, o: &cavf::run::RunOutcome<D>, radius: f64, scale: f64) {
+        for s in &o.samples {
+            let exact = o
+                .obstacles
+                .iter()
+                .map(|(_, ob)| ob.at(s.t).project(&s.position).signed_distance - radius)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                (s.clearance - exact).abs() <= 1e-6 * scale,
+                "{name} t = {}: oracle {} vs exact {exact}",
+                s.t,
+                s.clearance
+            );
+        }
+    }
+    for (name, _) in builtin_worlds() {
+        let w = world(name);
+        let s = scale(&w);
+        match (&w, run_with(&w, BackendKind::Rapier)) {
+            (AnyWorld::Two(w), AnyOutcome::Two(o)) => check(name, &o, w.agent.radius, s),
+            (AnyWorld::Three(w), AnyOutcome::Three(o)) => check(name, &o, w.agent.radius, s),
+            _ => panic!(),
+        }
+    }
+}

@@ -53,6 +53,10 @@ pub struct Monitor<const D: usize> {
     bounds: Option<Bounds<D>>,
     /// Current snapshots (refreshed at each observed time).
     states: Vec<ObstacleState<D>>,
+    /// Bounding-ball lower bounds of the clearances at the current time (reused buffer).
+    bound: Vec<f64>,
+    /// Obstacle indices in increasing order of `bound` (reused buffer).
+    order: Vec<usize>,
     /// Clearances at the last observed time, per obstacle.
     last: Vec<f64>,
     /// Contacts found by the swept check of the last step, confirmed as tunnelling by the next
@@ -78,6 +82,8 @@ where
             radius,
             bounds,
             states: Vec::with_capacity(n),
+            bound: Vec::with_capacity(n),
+            order: Vec::with_capacity(n),
             last: vec![f64::INFINITY; n],
             pending: Vec::new(),
             findings: Findings::default(),
@@ -101,11 +107,32 @@ where
         self.states.clear();
         self.states
             .extend(self.obstacles.iter().map(|(_, o)| o.at(t)));
+        // Broad phase: the bounding ball B(c, s_max) ⊇ E gives the certified lower bound
+        // ‖P − c‖ − s_max − r of each clearance. GJK runs in increasing order of that bound and
+        // stops as soon as the bound exceeds the smallest clearance found: the other obstacles
+        // can neither be the nearest nor be penetrated deeper, and their bound stands in for
+        // their clearance (a lower bound, so the swept check's pruning stays conservative).
+        self.bound.clear();
+        self.bound.extend(
+            self.states
+                .iter()
+                .map(|st| (p - st.center).norm() - st.semi_axes.max() - self.radius),
+        );
+        self.order.clear();
+        self.order.extend(0..self.states.len());
+        let bound = &self.bound;
+        self.order
+            .sort_unstable_by(|&a, &b| bound[a].total_cmp(&bound[b]).then(a.cmp(&b)));
         let f = &mut self.findings;
         let mut min = f64::INFINITY;
         let mut penetrating = false;
         let mut deepest: Option<(usize, f64)> = None;
-        for (i, st) in self.states.iter().enumerate() {
+        for &i in &self.order {
+            let st = &self.states[i];
+            if self.bound[i] > min {
+                self.last[i] = self.bound[i];
+                continue;
+            }
             let c = match st.oracle_clearance(p, self.radius) {
                 Ok(c) => c,
                 Err(_) => {
