@@ -825,7 +825,12 @@ fn a_mini_campaign_records_every_world_and_replayable_failures() {
     let spec = CampaignSpec::default_2d();
     let seeds = seed_range(100, 40).unwrap();
     let dir = tempfile::tempdir().unwrap();
+    // A temporary left by a run killed mid-write is removed.
+    std::fs::create_dir_all(dir.path().join("failures")).unwrap();
+    let stale = dir.path().join("failures").join(".7.json.AbCdEf.tmp");
+    std::fs::write(&stale, "{").unwrap();
     let summary = run_campaign(&spec, &seeds, dir.path(), 2, false, fake_run).unwrap();
+    assert!(!stale.exists());
 
     let results = read_results(&dir.path().join(RESULTS_FILE))
         .unwrap()

@@ -79,6 +79,13 @@ where
     let failed = AtomicU64::new(0);
     let bar = Progress::new(progress, requested.len() as u64, already as u64);
     let failures = out_dir.join(FAILURES_DIR);
+    // A campaign killed while writing a failure leaves a hidden temporary behind: drop them.
+    for dir in [out_dir, failures.as_path()] {
+        crate::output::remove_stale_temporaries(dir).map_err(|source| CampaignError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
     let outcome = pool.install(|| {
         pending.par_iter().try_for_each(|&seed| {
             let world = generate(spec, seed)?;

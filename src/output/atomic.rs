@@ -61,3 +61,24 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputErr
         })
     })
 }
+
+/// Removes the temporary files that [`write_atomically`] leaves in `dir` when the process is
+/// killed mid-write (hidden `.NAME.*.tmp` files); a missing directory is not an error.
+pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(e),
+    };
+    let mut removed = 0;
+    for entry in entries {
+        let entry = entry?;
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with('.') && name.ends_with(".tmp") && entry.file_type()?.is_file() {
+            std::fs::remove_file(entry.path())?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}

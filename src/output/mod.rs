@@ -28,7 +28,7 @@ pub mod sample;
 pub mod scene;
 pub mod trajectory;
 
-pub use atomic::{write_atomically, write_bytes_atomically};
+pub use atomic::{remove_stale_temporaries, write_atomically, write_bytes_atomically};
 pub use canvas::snapshot_times;
 pub use convergence_figure::plot_convergence;
 pub use error::OutputError;
