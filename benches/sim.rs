@@ -20,7 +20,14 @@ fn split(name: &str, w: &AnyWorld, backend: BackendKind) {
     // The median of 21 runs of each part, per step.
     let mut parts: Vec<(f64, f64, f64, u64)> = (0..21)
         .map(|_| {
-            let o = run(w, &RunOptions { backend }).unwrap();
+            let o = run(
+                w,
+                &RunOptions {
+                    backend,
+                    contacts: false,
+                },
+            )
+            .unwrap();
             let (t, steps) = match &o {
                 AnyOutcome::Two(o) => (o.timing, o.report.steps),
                 AnyOutcome::Three(o) => (o.timing, o.report.steps),
@@ -58,7 +65,16 @@ fn bench(c: &mut Criterion) {
         let w = world(name);
         for backend in [BackendKind::Rapier, BackendKind::Ode] {
             g.bench_function(format!("{name}/{}", backend.name()), |b| {
-                b.iter(|| run(black_box(&w), &RunOptions { backend }).unwrap())
+                b.iter(|| {
+                    run(
+                        black_box(&w),
+                        &RunOptions {
+                            backend,
+                            contacts: false,
+                        },
+                    )
+                    .unwrap()
+                })
             });
         }
     }

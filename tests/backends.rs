@@ -14,7 +14,14 @@ fn world(name: &str) -> AnyWorld {
 }
 
 fn run_with(w: &AnyWorld, backend: BackendKind) -> AnyOutcome {
-    run(w, &RunOptions { backend }).unwrap()
+    run(
+        w,
+        &RunOptions {
+            backend,
+            contacts: false,
+        },
+    )
+    .unwrap()
 }
 
 /// Largest distance between the two backends' positions at the same times (common prefix).
@@ -236,26 +243,8 @@ fn another_controller_in_the_same_world_is_judged_by_the_same_oracle() {
     use cavf::run::rapier::Rapier2d;
     use cavf::run::setup::setup;
     use cavf::run::{Stepper, run_with};
-    use cavf::sim::controller::{ControlOutput, Controller};
     use cavf::sim::ode::AgentState;
-    use nalgebra::Vector2;
 
-    struct GoalSeeker(Vector2<f64>);
-    impl Controller<2> for GoalSeeker {
-        fn control(
-            &mut self,
-            _t: f64,
-            p: &Vector2<f64>,
-            v: &Vector2<f64>,
-        ) -> Result<ControlOutput<2>, cavf::field::FieldError> {
-            let u = (self.0 - p) * 4.0 - v * 4.0;
-            Ok(ControlOutput {
-                u,
-                h: Vector2::zeros(),
-                saturated: false,
-            })
-        }
-    }
     let AnyWorld::Two(w) = world("single_ellipse") else {
         panic!()
     };
@@ -265,7 +254,7 @@ fn another_controller_in_the_same_world_is_judged_by_the_same_oracle() {
         velocity: w.agent.velocity,
     };
     let steppers: Vec<Box<dyn Stepper<2>>> = vec![
-        Box::new(Rapier2d::new(&start, w.agent.radius, w.agent.mass, &obstacles).unwrap()),
+        Box::new(Rapier2d::new(&start, w.agent.radius, w.agent.mass, &obstacles, false).unwrap()),
         Box::new(cavf::run::ode::OdeStepper),
     ];
     for stepper in steppers {
@@ -328,4 +317,75 @@ fn clearance_column_is_the_distance_to_the_nearest_obstacle() {
             _ => panic!(),
         }
     }
+}
+
+/// A PD controller to the goal that ignores the obstacles.
+struct GoalSeeker(nalgebra::Vector2<f64>);
+
+impl cavf::sim::controller::Controller<2> for GoalSeeker {
+    fn control(
+        &mut self,
+        _t: f64,
+        p: &nalgebra::Vector2<f64>,
+        v: &nalgebra::Vector2<f64>,
+    ) -> Result<cavf::sim::controller::ControlOutput<2>, cavf::field::FieldError> {
+        let u = (self.0 - p) * 4.0 - v * 4.0;
+        Ok(cavf::sim::controller::ControlOutput {
+            u,
+            h: nalgebra::Vector2::zeros(),
+            saturated: false,
+        })
+    }
+}
+
+/// With `contacts`, Rapier pushes the obstacle-blind agent back out of the obstacle: its
+/// contact events fire, and the oracle, which judges the run either way, sees a penetration
+/// far shallower than without contact response.
+#[test]
+fn contact_response_is_an_option_and_the_oracle_still_judges() {
+    use cavf::run::rapier::Rapier2d;
+    use cavf::run::run_with;
+    use cavf::run::setup::setup;
+    use cavf::sim::ode::AgentState;
+    let AnyWorld::Two(w) = world("single_ellipse") else {
+        panic!()
+    };
+    let obstacles = setup(&w).unwrap().obstacles;
+    let start = AgentState {
+        position: w.agent.position,
+        velocity: w.agent.velocity,
+    };
+    let depth = |contacts: bool| {
+        let stepper =
+            Rapier2d::new(&start, w.agent.radius, w.agent.mass, &obstacles, contacts).unwrap();
+        let out = run_with(
+            &w,
+            &mut GoalSeeker(w.goal),
+            obstacles.clone(),
+            Box::new(stepper),
+        )
+        .unwrap();
+        (
+            out.report.max_penetration_depth,
+            out.report.rapier_intersection_steps.unwrap(),
+        )
+    };
+    let (free, free_events) = depth(false);
+    let (pushed, contact_events) = depth(true);
+    assert!(free > 0.05, "{free}");
+    assert!(free_events > 0 && contact_events > 0);
+    assert!(
+        pushed < 0.1 * free,
+        "contact response left a depth of {pushed} (free: {free})"
+    );
+    // The CAVF never touches the obstacle, so contact response changes nothing for it.
+    let cavf_with = run(
+        &world("single_ellipse"),
+        &RunOptions {
+            backend: BackendKind::Rapier,
+            contacts: true,
+        },
+    )
+    .unwrap();
+    assert_eq!(cavf_with.report().verdict, Verdict::Pass);
 }

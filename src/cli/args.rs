@@ -88,6 +88,10 @@ pub struct RunArgs {
     /// Write trajectory.csv, report.json and the figures (SVG) into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Let Rapier resolve agent–obstacle contacts (off by default: physics then cannot hide a
+    /// controller failure; the oracle judges the run either way).
+    #[arg(long)]
+    pub contacts: bool,
 }
 
 /// Arguments of `cavf validate`.
@@ -101,6 +105,9 @@ pub struct ValidateArgs {
     /// Print the reports as a JSON array instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Let Rapier resolve agent–obstacle contacts (see `cavf run --help`).
+    #[arg(long)]
+    pub contacts: bool,
 }
 
 /// Arguments of `cavf field`.

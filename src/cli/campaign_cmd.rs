@@ -15,6 +15,7 @@ pub fn run_world_file(file: &WorldFile) -> Result<(Report, f64), String> {
         &world,
         &RunOptions {
             backend: BackendKind::Rapier,
+            contacts: false,
         },
     )
     .map_err(|e| e.to_string())?;

@@ -41,6 +41,7 @@ fn run_world(world: &AnyWorld, args: &RunArgs) -> Result<AnyOutcome, CliError> {
         world,
         &RunOptions {
             backend: args.backend.into(),
+            contacts: args.contacts,
         },
     )
     .map_err(|e| CliError::input(e.to_string()))

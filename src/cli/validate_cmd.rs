@@ -20,6 +20,7 @@ pub fn validate(args: &ValidateArgs) -> Result<i32, CliError> {
     };
     let options = RunOptions {
         backend: args.backend.into(),
+        contacts: args.contacts,
     };
     let mut reports: Vec<Report> = Vec::with_capacity(worlds.len());
     for w in &worlds {

@@ -1,9 +1,10 @@
 //! The Rapier backends, 2D (rapier2d-f64) and 3D (rapier3d-f64), from one template.
 //!
-//! The agent is a dynamic body carrying a ball collider of the agent's radius (a sensor, so
-//! that contact response is off and physics cannot hide a controller failure; its mass is the
-//! agent's, given as additional mass with a zero-density collider), rotations locked, no
-//! gravity, no damping. Each step it receives the force `m·u` (held over the step).
+//! The agent is a dynamic body carrying a ball collider of the agent's radius (by default a
+//! sensor, so that contact response is off and physics cannot hide a controller failure;
+//! `--contacts` makes it solid; its mass is the agent's, given as additional mass with a
+//! zero-density collider), rotations locked, no gravity, no damping. Each step it receives the
+//! force `m·u` (held over the step).
 //!
 //! Each obstacle (walls included) is a kinematic position-based body whose next pose
 //! `c(t+dt), Q(t+dt)` is set every step, with the exact [`Ellipse`](crate::oracle::ellipse::Ellipse)
@@ -31,15 +32,19 @@ macro_rules! rapier_backend {
                 $rapier::prelude::ColliderHandle,
             )>,
             mass: f64,
+            contacts: bool,
         }
 
         impl $name {
-            /// A Rapier world with the agent at `state` and the obstacles at t = 0.
+            /// A Rapier world with the agent at `state` and the obstacles at t = 0; with
+            /// `contacts`, Rapier resolves agent–obstacle contacts (the agent's ball is solid
+            /// instead of a sensor).
             pub fn new(
                 state: &crate::sim::ode::AgentState<$d>,
                 radius: f64,
                 mass: f64,
                 obstacles: &[(String, crate::geometry::Obstacle<$d>)],
+                contacts: bool,
             ) -> Result<Self, (String, crate::oracle::OracleError)> {
                 use $rapier::prelude::*;
                 let mut world = PhysicsWorld::new();
@@ -55,7 +60,7 @@ macro_rules! rapier_backend {
                 // A zero radius would make a degenerate ball: the sensor of a point agent is a
                 // ball of 1e-9 (far below every tolerance of the tests).
                 let collider = ColliderBuilder::ball(radius.max(1e-9))
-                    .sensor(true)
+                    .sensor(!contacts)
                     .density(0.0)
                     .active_collision_types(
                         ActiveCollisionTypes::default() | ActiveCollisionTypes::DYNAMIC_KINEMATIC,
@@ -72,7 +77,7 @@ macro_rules! rapier_backend {
                     let (b, c) = world.insert(body, collider);
                     handles.push((obstacle.clone(), b, c));
                 }
-                Ok(Self { world, agent, agent_collider, obstacles: handles, mass })
+                Ok(Self { world, agent, agent_collider, obstacles: handles, mass, contacts })
             }
         }
 
@@ -117,12 +122,14 @@ macro_rules! rapier_backend {
             }
 
             fn engine_intersection(&self) -> Option<bool> {
-                Some(
-                    self.world
-                        .narrow_phase
-                        .intersection_pairs_with(self.agent_collider)
-                        .any(|(_, _, hit)| hit),
-                )
+                let narrow = &self.world.narrow_phase;
+                Some(if self.contacts {
+                    narrow
+                        .contact_pairs_with(self.agent_collider)
+                        .any(|pair| pair.has_any_active_contact())
+                } else {
+                    narrow.intersection_pairs_with(self.agent_collider).any(|(_, _, hit)| hit)
+                })
             }
         }
     };

@@ -42,6 +42,9 @@ impl BackendKind {
 pub struct RunOptions {
     /// The backend.
     pub backend: BackendKind,
+    /// Let Rapier resolve agent–obstacle contacts (off by default, so that physics cannot
+    /// hide a controller failure; ignored by the ODE backend).
+    pub contacts: bool,
 }
 
 /// Where the time of a run went (seconds of wall time).
@@ -99,8 +102,14 @@ pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunErro
             let stepper: Box<dyn Stepper<2>> = match options.backend {
                 BackendKind::Ode => Box::new(OdeStepper),
                 BackendKind::Rapier => Box::new(
-                    Rapier2d::new(&initial(w), w.agent.radius, w.agent.mass, &s.obstacles)
-                        .map_err(shape_error(w))?,
+                    Rapier2d::new(
+                        &initial(w),
+                        w.agent.radius,
+                        w.agent.mass,
+                        &s.obstacles,
+                        options.contacts,
+                    )
+                    .map_err(shape_error(w))?,
                 ),
             };
             run_typed(w, s, stepper).map(AnyOutcome::Two)
@@ -110,8 +119,14 @@ pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunErro
             let stepper: Box<dyn Stepper<3>> = match options.backend {
                 BackendKind::Ode => Box::new(OdeStepper),
                 BackendKind::Rapier => Box::new(
-                    Rapier3d::new(&initial(w), w.agent.radius, w.agent.mass, &s.obstacles)
-                        .map_err(shape_error(w))?,
+                    Rapier3d::new(
+                        &initial(w),
+                        w.agent.radius,
+                        w.agent.mass,
+                        &s.obstacles,
+                        options.contacts,
+                    )
+                    .map_err(shape_error(w))?,
                 ),
             };
             run_typed(w, s, stepper).map(AnyOutcome::Three)
