@@ -292,7 +292,7 @@ proptest! {
     /// for a translating, rotating, growing ellipsoid.
     #[test]
     fn boundary_velocity_matches_finite_difference_3d(
-        t in 0.0f64..3.0, u in 0.0f64..6.28, v in 0.0f64..3.14,
+        t in 0.0f64..3.0, u in 0.0f64..std::f64::consts::TAU, v in 0.0f64..std::f64::consts::PI,
         w in prop::array::uniform3(-1.0f64..1.0), rate in prop::array::uniform3(-0.1f64..0.3),
     ) {
         let obs = Obstacle::new(
@@ -308,7 +308,7 @@ proptest! {
     }
 
     #[test]
-    fn boundary_velocity_matches_finite_difference_2d(t in 0.0f64..3.0, u in 0.0f64..6.28, w in -2.0f64..2.0, rate in prop::array::uniform2(-0.02f64..0.3)) {
+    fn boundary_velocity_matches_finite_difference_2d(t in 0.0f64..3.0, u in 0.0f64..std::f64::consts::TAU, w in -2.0f64..2.0, rate in prop::array::uniform2(-0.02f64..0.3)) {
         let obs = Obstacle::new(
             Vector2::new(0.6, 0.2), Vector2::new(0.0, 0.5), rotation_2d(0.3), skew_2d(w),
             Vector2::new(0.1, 0.2), Vector2::from(rate), 4.0,
