@@ -389,3 +389,55 @@ fn contact_response_is_an_option_and_the_oracle_still_judges() {
     .unwrap();
     assert_eq!(cavf_with.report().verdict, Verdict::Pass);
 }
+
+/// A controller that returns NaN mid-run: the run stops there and reports the numerical
+/// failure (time, step, cause) in its verdict, with finite samples up to the failure; no panic.
+#[test]
+fn a_numerical_failure_is_reported_not_a_crash() {
+    use cavf::run::ode::OdeStepper;
+    use cavf::run::run_with;
+    use cavf::run::setup::setup;
+    use cavf::sim::controller::{ControlOutput, Controller};
+
+    struct Diverges;
+    impl Controller<2> for Diverges {
+        fn control(
+            &mut self,
+            t: f64,
+            _p: &nalgebra::Vector2<f64>,
+            _v: &nalgebra::Vector2<f64>,
+        ) -> Result<ControlOutput<2>, cavf::field::FieldError> {
+            let u = if t < 0.5 {
+                nalgebra::Vector2::new(0.1, 0.0)
+            } else {
+                nalgebra::Vector2::new(f64::NAN, 0.0)
+            };
+            Ok(ControlOutput {
+                u,
+                h: nalgebra::Vector2::zeros(),
+                saturated: false,
+            })
+        }
+    }
+    let AnyWorld::Two(w) = world("single_ellipse") else {
+        panic!()
+    };
+    let obstacles = setup(&w).unwrap().obstacles;
+    let out = run_with(&w, &mut Diverges, obstacles, Box::new(OdeStepper)).unwrap();
+    let r = &out.report;
+    assert_eq!(r.verdict, Verdict::Fail);
+    let why = r.numerical_failure.as_deref().unwrap();
+    // RK4 meets the NaN in a stage of the step from t = 0.49 (its stages reach t = 0.5).
+    assert!(
+        why.contains("not finite") && why.contains("step 49"),
+        "{why}"
+    );
+    assert!(r.failures.iter().any(|f| f.contains("numerical failure")));
+    assert!(out.samples.iter().all(|s| {
+        s.position
+            .iter()
+            .chain(s.control.iter())
+            .all(|x| x.is_finite())
+    }));
+    assert!(r.to_json().is_ok() && r.first_non_finite().is_none());
+}
