@@ -3,7 +3,6 @@
 //! Used to analyse campaign failures:
 //! `cargo run --release --example dhdt -- campaign/failures/*.json`.
 use cavf::run::setup::setup;
-use cavf::sim::AgentState;
 use cavf::sim::ode::{SimOptions, simulate};
 use cavf::world::{AnyWorld, load_world};
 fn go<const D: usize>(w: &cavf::world::World<D>, dhdt: bool) -> (f64, bool) {
@@ -18,16 +17,7 @@ fn go<const D: usize>(w: &cavf::world::World<D>, dhdt: bool) -> (f64, bool) {
         agent_radius: w.agent.radius,
         stop_at_goal: true,
     };
-    let r = simulate(
-        &mut c,
-        &obstacles,
-        &AgentState {
-            position: w.agent.position,
-            velocity: w.agent.velocity,
-        },
-        &opts,
-    )
-    .unwrap();
+    let r = simulate(&mut c, &obstacles, &w.initial_state(), &opts).unwrap();
     (r.min_clearance, r.reached_goal)
 }
 fn main() {

@@ -13,6 +13,18 @@ fn world(name: &str) -> AnyWorld {
         .unwrap()
 }
 
+/// single_ellipse as a typed 2D world, with every obstacle the oracle watches.
+fn single_ellipse() -> (
+    cavf::world::World<2>,
+    Vec<(String, cavf::geometry::Obstacle<2>)>,
+) {
+    let AnyWorld::Two(w) = world("single_ellipse") else {
+        panic!("single_ellipse is 2D")
+    };
+    let obstacles = cavf::run::setup::setup(&w).unwrap().obstacles;
+    (w, obstacles)
+}
+
 fn run_with(w: &AnyWorld, backend: BackendKind) -> AnyOutcome {
     run(
         w,
@@ -241,18 +253,10 @@ fn oracle_flags_a_tunnel_through_a_thin_wall() {
 #[test]
 fn another_controller_in_the_same_world_is_judged_by_the_same_oracle() {
     use cavf::run::rapier::Rapier2d;
-    use cavf::run::setup::setup;
     use cavf::run::{Stepper, run_with};
-    use cavf::sim::ode::AgentState;
 
-    let AnyWorld::Two(w) = world("single_ellipse") else {
-        panic!()
-    };
-    let obstacles = setup(&w).unwrap().obstacles;
-    let start = AgentState {
-        position: w.agent.position,
-        velocity: w.agent.velocity,
-    };
+    let (w, obstacles) = single_ellipse();
+    let start = w.initial_state();
     let steppers: Vec<Box<dyn Stepper<2>>> = vec![
         Box::new(Rapier2d::new(&start, w.agent.radius, w.agent.mass, &obstacles, false).unwrap()),
         Box::new(cavf::run::ode::OdeStepper),
@@ -345,16 +349,8 @@ impl cavf::sim::controller::Controller<2> for GoalSeeker {
 fn contact_response_is_an_option_and_the_oracle_still_judges() {
     use cavf::run::rapier::Rapier2d;
     use cavf::run::run_with;
-    use cavf::run::setup::setup;
-    use cavf::sim::ode::AgentState;
-    let AnyWorld::Two(w) = world("single_ellipse") else {
-        panic!()
-    };
-    let obstacles = setup(&w).unwrap().obstacles;
-    let start = AgentState {
-        position: w.agent.position,
-        velocity: w.agent.velocity,
-    };
+    let (w, obstacles) = single_ellipse();
+    let start = w.initial_state();
     let depth = |contacts: bool| {
         let stepper =
             Rapier2d::new(&start, w.agent.radius, w.agent.mass, &obstacles, contacts).unwrap();
@@ -396,7 +392,6 @@ fn contact_response_is_an_option_and_the_oracle_still_judges() {
 fn a_numerical_failure_is_reported_not_a_crash() {
     use cavf::run::ode::OdeStepper;
     use cavf::run::run_with;
-    use cavf::run::setup::setup;
     use cavf::sim::controller::{ControlOutput, Controller};
 
     struct Diverges;
@@ -419,10 +414,7 @@ fn a_numerical_failure_is_reported_not_a_crash() {
             })
         }
     }
-    let AnyWorld::Two(w) = world("single_ellipse") else {
-        panic!()
-    };
-    let obstacles = setup(&w).unwrap().obstacles;
+    let (w, obstacles) = single_ellipse();
     let out = run_with(&w, &mut Diverges, obstacles, Box::new(OdeStepper)).unwrap();
     let r = &out.report;
     assert_eq!(r.verdict, Verdict::Fail);

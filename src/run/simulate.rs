@@ -14,7 +14,6 @@ use crate::geometry::{Obstacle, ObstacleState};
 use crate::oracle::{Oracle, OracleError};
 use crate::output::{Report, Sample, Verdict};
 use crate::sim::controller::Controller;
-use crate::sim::ode::AgentState;
 use crate::world::{AnyWorld, World};
 
 /// Which physics advances the agent.
@@ -103,7 +102,7 @@ pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunErro
                 BackendKind::Ode => Box::new(OdeStepper),
                 BackendKind::Rapier => Box::new(
                     Rapier2d::new(
-                        &initial(w),
+                        &w.initial_state(),
                         w.agent.radius,
                         w.agent.mass,
                         &s.obstacles,
@@ -120,7 +119,7 @@ pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunErro
                 BackendKind::Ode => Box::new(OdeStepper),
                 BackendKind::Rapier => Box::new(
                     Rapier3d::new(
-                        &initial(w),
+                        &w.initial_state(),
                         w.agent.radius,
                         w.agent.mass,
                         &s.obstacles,
@@ -131,13 +130,6 @@ pub fn run(world: &AnyWorld, options: &RunOptions) -> Result<AnyOutcome, RunErro
             };
             run_typed(w, s, stepper).map(AnyOutcome::Three)
         }
-    }
-}
-
-fn initial<const D: usize>(w: &World<D>) -> AgentState<D> {
-    AgentState {
-        position: w.agent.position,
-        velocity: w.agent.velocity,
     }
 }
 
@@ -187,7 +179,7 @@ where
     let mut monitor = Monitor::new(obstacles, world.agent.radius, world.bounds);
     let dt = world.time.dt;
     let steps = world.time.steps();
-    let mut state = initial(world);
+    let mut state = world.initial_state();
     let mut samples = Vec::with_capacity(steps as usize + 1);
     let mut timing = Timing::default();
     let mut failures = Vec::new();

@@ -33,6 +33,16 @@ pub struct World<const D: usize> {
     pub obstacles: Vec<WorldObstacle<D>>,
 }
 
+impl<const D: usize> World<D> {
+    /// The agent's state at t = 0 (position and velocity).
+    pub fn initial_state(&self) -> crate::sim::ode::AgentState<D> {
+        crate::sim::ode::AgentState {
+            position: self.agent.position,
+            velocity: self.agent.velocity,
+        }
+    }
+}
+
 /// A 2D world.
 pub type World2 = World<2>;
 /// A 3D world.
