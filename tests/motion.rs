@@ -593,6 +593,14 @@ fn motion_errors_name_their_json_path() {
             "increasing time order",
         ),
         (
+            // The keyframes' times are finite but their difference is not.
+            r#"{"name": "d", "motion": {"model": "waypoints", "keyframes": [
+                {"t": -1.7e308, "center": [0, 0], "semi_axes": [0.5, 0.1]},
+                {"t": 1.7e308, "center": [0, 1], "semi_axes": [0.5, 0.1]}]}}"#,
+            "obstacles[0].motion.keyframes",
+            "time span overflows",
+        ),
+        (
             r#"{"name": "d", "motion": {"model": "waypoints", "keyframes": []}}"#,
             "obstacles[0].motion.keyframes",
             "at least one",

@@ -104,6 +104,19 @@ pub enum KeyframeError {
         /// The offending keyframe.
         index: usize,
     },
+    /// The time from the first keyframe to keyframe `index` overflows f64 (keyframes near
+    /// ±1.8e308 s): the pieces' lengths, slopes and interpolation would not be finite.
+    #[error(
+        "the keyframes' time span overflows: from t = {first} to t = {t} (keyframe {index}) is not a finite number of seconds"
+    )]
+    Span {
+        /// The offending keyframe.
+        index: usize,
+        /// Its time.
+        t: f64,
+        /// The first keyframe's time.
+        first: f64,
+    },
 }
 
 /// The three interpolated quantities of one piece.
@@ -166,6 +179,13 @@ impl<const D: usize> Waypoints<D> {
                     index,
                     t: k.t,
                     previous: keyframes[index - 1].t,
+                });
+            }
+            if !(k.t - keyframes[0].t).is_finite() {
+                return Err(KeyframeError::Span {
+                    index,
+                    t: k.t,
+                    first: keyframes[0].t,
                 });
             }
         }
