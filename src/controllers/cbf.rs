@@ -11,7 +11,7 @@
 //!
 //! - `ẏ = Qᵀ (ρ̇ − Ω ρ)`, `ż = ẏ ∘ a⁻¹ − y ∘ ȧ ∘ a⁻²`, `ḣ = 2 z·ż`;
 //! - `ÿ = Qᵀ (u − 2 Ω ρ̇ + Ω² ρ)`, `z̈ = ÿ ∘ a⁻¹ − 2 ẏ ∘ ȧ ∘ a⁻² + 2 y ∘ ȧ² ∘ a⁻³`;
-//! - `ḧ = 2‖ż‖² + 2 z·z̈ = A_k·u + b_k`, `A_k = 2 Q (z ∘ a⁻²)` (relative degree 2).
+//! - `ḧ = 2‖ż‖² + 2 z·z̈ = A_k·u + b_k`, `A_k = 2 Q (z ∘ a⁻¹)` (relative degree 2).
 //!
 //! The high-order condition with both class-K functions linear, `ψ1 = ḣ + α h`,
 //! `ψ̇1 + α ψ1 ≥ 0` (Xiao & Belta 2019, eq. 9–10), is the affine constraint
