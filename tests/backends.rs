@@ -100,6 +100,18 @@ fn every_builtin_world_gets_its_verdict_under_both_backends() {
                 "{name} {backend:?}: {:?}",
                 r.failures
             );
+            if *name == "constrained_input" && backend == BackendKind::Ode {
+                // With its input bound, `ode` certifies the exact closed loop, within the gap
+                // bound of the RK4 states' Hermite (about 7e-5 m at dt = 0.01): the stall
+                // touches the wall at about 1e-8 m, closer than that, so those intervals are
+                // undecided (never clear), and the certified minimum is below zero.
+                assert_eq!(r.certified_path.as_deref(), Some("closed_loop"));
+                assert_eq!(r.contact_intervals, 0, "{:?}", r.failures);
+                assert!(r.undecided_intervals > 0);
+                assert!(r.certified_min_clearance.unwrap() > -1e-4);
+                assert_eq!(r.verdict, Verdict::Fail);
+                continue;
+            }
             assert_eq!(
                 (r.contact_intervals, r.undecided_intervals),
                 (0, 0),

@@ -1065,6 +1065,7 @@ fn fake_report(world: &WorldFile) -> Report {
         first_penetration_time: collide.then_some(1.0),
         certified_min_clearance: clearance.is_finite().then_some(clearance),
         certified_min_clearance_obstacle: None,
+        certified_path: None,
         certified_intervals: 1000,
         contact_intervals: u64::from(collide) * 3,
         undecided_intervals: 0,

@@ -172,6 +172,7 @@ fn report() -> Report {
         first_penetration_time: None,
         certified_min_clearance: Some(0.029),
         certified_min_clearance_obstacle: Some("e1".into()),
+        certified_path: Some("segment".into()),
         certified_intervals: 500,
         contact_intervals: 0,
         undecided_intervals: 0,

@@ -97,6 +97,13 @@ pub struct Report {
     pub certified_min_clearance: Option<f64>,
     /// The obstacle or wall of `certified_min_clearance`.
     pub certified_min_clearance_obstacle: Option<String>,
+    /// The in-step path the certificate decides: `"segment"` (the straight segment, Rapier's
+    /// and Euler's own motion), `"closed_loop"` (`ode` with `max_input`: the exact closed loop
+    /// over each step, within a derived gap of the RK4 states' cubic Hermite) or `"hermite"`
+    /// (`ode` without `max_input`: the cubic Hermite only, not the closed loop between the
+    /// samples; docs/certificate.md); null when no step was taken.
+    #[serde(default)]
+    pub certified_path: Option<String>,
     /// Number of step intervals certified (each for every obstacle and wall).
     pub certified_intervals: u64,
     /// Number of (step interval, obstacle) pairs with a certified contact: an instant inside the

@@ -423,13 +423,16 @@ where
             }
         };
         let t1 = (self.k + 1) as f64 * dt;
-        self.monitor.observe_step(AgentPath::new(
-            self.stepper.in_step(),
-            t0,
-            t1,
-            (self.state.position, self.state.velocity),
-            (next.position, next.velocity),
-        ));
+        self.monitor.observe_step(
+            AgentPath::new(
+                self.stepper.in_step(),
+                t0,
+                t1,
+                (self.state.position, self.state.velocity),
+                (next.position, next.velocity),
+            )
+            .with_acceleration_bound(self.world.agent.max_input),
+        );
         self.effort += out.u.norm_squared() * dt;
         self.path += (next.position - self.state.position).norm();
         self.state = next;

@@ -307,6 +307,7 @@ where
         // contacts are still reported).
         certified_min_clearance: certified.map(|(c, _)| c),
         certified_min_clearance_obstacle: certified.map(|(_, i)| name(i)),
+        certified_path: cert.certified_path.map(|p| p.as_str().to_string()),
         certified_intervals: cert.intervals,
         contact_intervals: cert.contact_intervals,
         undecided_intervals: cert.undecided_intervals,

@@ -3,7 +3,7 @@
 use nalgebra::SVector;
 
 use super::interval::{IntervalState, Limits, certify, lipschitz_lower_bound};
-use super::path::AgentPath;
+use super::path::{AgentPath, CertifiedPath};
 use super::pointwise::{PointBound, best_bound, rounding, sphere_bound};
 use crate::geometry::{Obstacle, ObstacleState};
 use crate::oracle::Oracle;
@@ -63,6 +63,9 @@ pub struct Event {
 pub struct CertificateFindings {
     /// Step intervals certified (each for every obstacle and wall).
     pub intervals: u64,
+    /// What the steps' certificates decided (of the last step; a backend's steps all decide
+    /// the same kind of path); `None` before the first step.
+    pub certified_path: Option<CertifiedPath>,
     /// The smallest certified lower bound of the clearance over the whole run, and its
     /// obstacle; `None` without obstacles.
     pub certified_min_clearance: Option<(f64, usize)>,
@@ -103,6 +106,22 @@ impl CertificateFindings {
         if self.certified_min_clearance.is_none_or(|(m, _)| bound < m) {
             self.certified_min_clearance = Some((bound, obstacle));
         }
+    }
+}
+
+/// `lower − gap`, rounded down.
+fn widen_lower(lower: f64, gap: f64) -> f64 {
+    lower - gap - 4.0 * f64::EPSILON * (lower.abs() + gap)
+}
+
+/// `b` lowered by `gap`; its contact kept only `at_start` (where path and motion coincide).
+fn widen(b: PointBound, gap: f64, at_start: bool) -> PointBound {
+    if gap == 0.0 {
+        return b;
+    }
+    PointBound {
+        lower: widen_lower(b.lower, gap),
+        contact: b.contact.filter(|_| at_start),
     }
 }
 
@@ -202,16 +221,27 @@ where
         let (t0, t1) = (path.t0, path.t1);
         let (p0, p1) = (path.control[0], path.control[3]);
         let p_err = path.position_rounding();
+        // The certified motion is within `gap` of `path`: every bound of the clearance along
+        // `path` is lowered by it (the clearance is 1-Lipschitz in the agent's position), and a
+        // contact of `path` after `t0` (where the two coincide) is no contact of the motion.
+        let gap = path.gap;
+        let widen = |b: PointBound, at_start: bool| widen(b, gap, at_start);
         self.findings.intervals += 1;
+        self.findings.certified_path = Some(path.certified);
         self.next.clear();
         for (i, (_, o)) in obstacles.iter().enumerate() {
             let end = self.end(o, &next[i], &p1, t1);
             self.next.push(end);
         }
         for (i, (_, obstacle)) in obstacles.iter().enumerate() {
-            let k = path.speed_bound + obstacle.speed_bound(t0, t1);
+            let obstacle_k = obstacle.speed_bound(t0, t1);
+            let k = path.speed_bound + obstacle_k;
             let (sa, sb) = (self.prev[i].sphere, self.next[i].sphere);
-            let cheap = lipschitz_lower_bound(sa, sb, k, t1 - t0);
+            let cheap = if gap == 0.0 {
+                lipschitz_lower_bound(sa, sb, k, t1 - t0)
+            } else {
+                lipschitz_lower_bound(widen_lower(sa, gap), widen_lower(sb, gap), k, t1 - t0)
+            };
             let run_min = self
                 .findings
                 .certified_min_clearance
@@ -219,29 +249,37 @@ where
             if cheap > 0.0 && cheap >= run_min {
                 continue;
             }
-            let ba = match self.prev[i].exact {
-                Some(b) => b,
-                None => {
-                    let b = self.exact(obstacle, &prev[i], &p0, t0);
-                    self.prev[i].exact = Some(b);
-                    b
-                }
+            // The exact bounds at the ends, computed once per sample.
+            let r = self.radius;
+            let exact = |st: &ObstacleState<D>, p: &SVector<f64, D>, t: f64| {
+                best_bound(st, p, r, &obstacle.motion.rounding_scale(t), 0.0)
             };
-            let bb = match self.next[i].exact {
-                Some(b) => b,
-                None => {
-                    let b = self.exact(obstacle, &next[i], &p1, t1);
-                    self.next[i].exact = Some(b);
-                    b
-                }
-            };
+            let ba = *self.prev[i]
+                .exact
+                .get_or_insert_with(|| exact(&prev[i], &p0, t0));
+            let bb = *self.next[i]
+                .exact
+                .get_or_insert_with(|| exact(&next[i], &p1, t1));
+            let (ba, bb) = (widen(ba, true), widen(bb, false));
             let radius = self.radius;
             let mut eval = |t: f64| {
                 let scale = obstacle.motion.rounding_scale(t);
-                best_bound(&obstacle.at(t), &path.position(t), radius, &scale, p_err)
+                widen(
+                    best_bound(&obstacle.at(t), &path.position(t), radius, &scale, p_err),
+                    false,
+                )
             };
-            let (state, evaluations) =
-                certify((t0, ba), (t1, bb), k, run_min, &self.limits, &mut eval);
+            // Each piece is re-bounded: the agent's speed over the piece, the obstacle's over
+            // the step.
+            let piece_k = |a: f64, b: f64| path.speed_bound_on(a, b) + obstacle_k;
+            let (state, evaluations) = certify(
+                (t0, ba),
+                (t1, bb),
+                &piece_k,
+                run_min,
+                &self.limits,
+                &mut eval,
+            );
             self.findings.evaluations += u64::from(evaluations);
             let f = &mut self.findings;
             f.lower(state.lower_bound().max(cheap), i);
@@ -287,6 +325,13 @@ where
                 }
             }
         }
+        self.check_bounds(path);
+        std::mem::swap(&mut self.prev, &mut self.next);
+    }
+
+    /// Whether the ball stays inside the bounds over the step of `path` (an event if not).
+    fn check_bounds(&mut self, path: &AgentPath<D>) {
+        let (t0, t1) = (path.t0, path.t1);
         if let Some((min, max)) = &self.bounds {
             match path.within_box(min, max, self.radius) {
                 Some(true) => {}
@@ -306,7 +351,6 @@ where
                 }
             }
         }
-        std::mem::swap(&mut self.prev, &mut self.next);
     }
 
     /// Records a run without any step (it ended at its first sample): the contacts found by

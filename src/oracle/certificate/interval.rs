@@ -98,8 +98,9 @@ fn settled(lambda: f64, la: f64, lb: f64, refine_below: f64, depth: u32, limits:
         && (lambda >= refine_below || depth >= limits.refine_depth || lambda >= 0.99 * la.min(lb))
 }
 
-/// Certifies `[a, b]` given the bounds at its ends, the Lipschitz constant `k` of the clearance
-/// over it, and `eval(t)`, the bounds at an instant inside.
+/// Certifies `[a, b]` given the bounds at its ends, `k(a', b')`, a Lipschitz constant of the
+/// clearance over any piece `[a', b'] ⊆ [a, b]` (each piece is re-bounded), and `eval(t)`, the
+/// bounds at an instant inside.
 ///
 /// A clear piece whose bound is below `refine_below` (the smallest bound of the run so far) is
 /// halved a few more times ([`Limits::refine_depth`]) to tighten the run's certified minimum;
@@ -107,7 +108,7 @@ fn settled(lambda: f64, la: f64, lb: f64, refine_below: f64, depth: u32, limits:
 pub fn certify(
     (a, ba): (f64, PointBound),
     (b, bb): (f64, PointBound),
-    k: f64,
+    k: &impl Fn(f64, f64) -> f64,
     refine_below: f64,
     limits: &Limits,
     eval: &mut impl FnMut(f64) -> PointBound,
@@ -117,14 +118,17 @@ pub fn certify(
             IntervalState::Contact {
                 time: a,
                 depth,
-                lower_bound: ba
-                    .lower
-                    .min(lipschitz_lower_bound(ba.lower, bb.lower, k, b - a)),
+                lower_bound: ba.lower.min(lipschitz_lower_bound(
+                    ba.lower,
+                    bb.lower,
+                    k(a, b),
+                    b - a,
+                )),
             },
             0,
         );
     }
-    let lambda = lipschitz_lower_bound(ba.lower, bb.lower, k, b - a);
+    let lambda = lipschitz_lower_bound(ba.lower, bb.lower, k(a, b), b - a);
     if settled(lambda, ba.lower, bb.lower, refine_below, 0, limits) && bb.contact.is_none() {
         return (
             IntervalState::Clear {
@@ -139,7 +143,7 @@ pub fn certify(
     // Depth-first, earlier half first, so that the first contact found is the earliest piece.
     let mut stack = vec![(a, ba, b, bb, 0u32)];
     while let Some((a, ba, b, bb, depth)) = stack.pop() {
-        let lambda = lipschitz_lower_bound(ba.lower, bb.lower, k, b - a);
+        let lambda = lipschitz_lower_bound(ba.lower, bb.lower, k(a, b), b - a);
         if settled(lambda, ba.lower, bb.lower, refine_below, depth, limits) {
             lower = lower.min(lambda);
             continue;
@@ -158,11 +162,11 @@ pub fn certify(
         if let Some(depth) = bm.contact {
             // Everything not yet explored is bounded by its own λ.
             for &(a, ba, b, bb, _) in &stack {
-                lower = lower.min(lipschitz_lower_bound(ba.lower, bb.lower, k, b - a));
+                lower = lower.min(lipschitz_lower_bound(ba.lower, bb.lower, k(a, b), b - a));
             }
             lower = lower
-                .min(lipschitz_lower_bound(ba.lower, bm.lower, k, m - a))
-                .min(lipschitz_lower_bound(bm.lower, bb.lower, k, b - m));
+                .min(lipschitz_lower_bound(ba.lower, bm.lower, k(a, m), m - a))
+                .min(lipschitz_lower_bound(bm.lower, bb.lower, k(m, b), b - m));
             return (
                 IntervalState::Contact {
                     time: m,

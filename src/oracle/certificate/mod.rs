@@ -25,5 +25,5 @@ pub mod pointwise;
 
 pub use certifier::{CertificateFindings, Certifier, Contact, Event, EventKind, MAX_EVENTS};
 pub use interval::{IntervalState, Limits};
-pub use path::{AgentPath, InStep};
+pub use path::{AgentPath, CertifiedPath, InStep};
 pub use pointwise::PointBound;

@@ -9,6 +9,13 @@
 //!
 //! Both are curves whose control points bound them: the segment's and the cubic's convex hulls
 //! contain the whole in-step path, which decides the bounds check.
+//!
+//! The segment is the motion Rapier and Euler make. The Hermite is not the motion the RK4 step
+//! approximates, the exact closed loop from `(P₀, V₀)` over the step: with an acceleration
+//! bound `‖P̈‖ ≤ ū` (the world's `max_input`, which every controller saturates to) the two are
+//! at most [`AgentPath::gap`] apart (docs/certificate.md, "The RK4 backend's in-step motion"),
+//! and the certificate decides the closed loop by widening every bound by it; without one
+//! only the Hermite is certified ([`CertifiedPath`]).
 
 use nalgebra::SVector;
 
@@ -26,6 +33,31 @@ pub enum InStep {
     Hermite,
 }
 
+/// What the certificate of a step decides: the path it follows, named as `report.json`'s
+/// `certified_path`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CertifiedPath {
+    /// The straight segment, the backend's own motion (Rapier, Euler): `"segment"`.
+    Segment,
+    /// The cubic Hermite interpolant of the RK4 states only, not the exact closed loop
+    /// between them (no acceleration bound): `"hermite"`.
+    Hermite,
+    /// The exact closed loop from each sample over its step, the Hermite widened by the gap
+    /// bound (an acceleration bound `ū`): `"closed_loop"`.
+    ClosedLoop,
+}
+
+impl CertifiedPath {
+    /// The name in `report.json`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CertifiedPath::Segment => "segment",
+            CertifiedPath::Hermite => "hermite",
+            CertifiedPath::ClosedLoop => "closed_loop",
+        }
+    }
+}
+
 /// The agent's path over one step `[t0, t0 + h]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AgentPath<const D: usize> {
@@ -41,6 +73,11 @@ pub struct AgentPath<const D: usize> {
     pub kind: InStep,
     /// Upper bound of the agent's speed over the step (rounded up).
     pub speed_bound: f64,
+    /// Upper bound of the distance between this path and the motion certified over the step
+    /// (0: the path is that motion; see [`AgentPath::with_acceleration_bound`]).
+    pub gap: f64,
+    /// What the certificate of this step decides.
+    pub certified: CertifiedPath,
 }
 
 impl<const D: usize> AgentPath<D> {
@@ -71,7 +108,67 @@ impl<const D: usize> AgentPath<D> {
             control,
             kind,
             speed_bound: speed * (1.0 + 16.0 * EPS),
+            gap: 0.0,
+            certified: match kind {
+                InStep::Segment => CertifiedPath::Segment,
+                InStep::Hermite => CertifiedPath::Hermite,
+            },
         }
+    }
+
+    /// With the acceleration bound `‖P̈‖ ≤ a` of the exact motion (`None`: unknown), a Hermite
+    /// path certifies the exact closed loop from `(P₀, V₀)`: `e = P − H` has `e(t₀) = 0`,
+    /// `ė(t₀) = 0` and `‖ë‖ ≤ a + max ‖Ḧ‖`, so `‖e(t)‖ ≤ (a + max ‖Ḧ‖) (t − t₀)²/2 ≤ gap`, where
+    /// `Ḧ` is linear in `t` between `6 (b₀ − 2 b₁ + b₂)/h²` and `6 (b₁ − 2 b₂ + b₃)/h²`
+    /// (docs/certificate.md). A segment is the backend's own motion and is left as it is.
+    pub fn with_acceleration_bound(mut self, a: Option<f64>) -> Self {
+        if let (InStep::Hermite, Some(a)) = (self.kind, a) {
+            let [b0, b1, b2, b3] = self.control;
+            let h2 = self.h * self.h;
+            let m = (6.0 * (b0 - b1 * 2.0 + b2).norm() / h2)
+                .max(6.0 * (b1 - b2 * 2.0 + b3).norm() / h2);
+            // Rounding: `r` bounds a control point's error, so `m` is off by at most `6 r/h²`
+            // (adding `3 r` to the gap) and `ė(t₀) = V₀ − 3 (b₁ − b₀)/h` is at most `3 r/h`
+            // (adding `3 r` over the step).
+            let r = self.position_rounding();
+            let gap = ((a + m) * h2 * 0.5 + 6.0 * r) * (1.0 + 32.0 * EPS);
+            if gap.is_finite() {
+                self.gap = gap;
+                self.certified = CertifiedPath::ClosedLoop;
+            }
+        }
+        self
+    }
+
+    /// Upper bound of the agent's speed over the piece `[a, b]` of the step (rounded up; at
+    /// most [`AgentPath::speed_bound`]). The Hermite's velocity is the quadratic Bézier curve
+    /// with control points `qᵢ = 3 (bᵢ₊₁ − bᵢ)/h`; on `[u, w]` (in `s`) it is the quadratic with
+    /// control points `B(u, u)`, `B(u, w)`, `B(w, w)` of its blossom `B(x, y) = (1−x)(1−y) q₀
+    /// + ((1−x) y + x (1−y)) q₁ + x y q₂`, whose convex hull holds the piece's velocities.
+    pub fn speed_bound_on(&self, a: f64, b: f64) -> f64 {
+        if self.kind == InStep::Segment || (a <= self.t0 && b >= self.t1) {
+            return self.speed_bound;
+        }
+        let [b0, b1, b2, b3] = self.control;
+        let k = 3.0 / self.h;
+        let q = [(b1 - b0) * k, (b2 - b1) * k, (b3 - b2) * k];
+        // `s` of the piece's ends, widened outward by their rounding: `t − t₀` loses an ulp of
+        // `|t|`, the division and the blossom's products a few ulps of `s ∈ [0, 1]`.
+        let slack = 4.0 * EPS * (self.t0.abs() + self.t1.abs()) / self.h + 4.0 * EPS;
+        let u = ((a - self.t0) / self.h - slack).max(0.0);
+        let w = ((b - self.t0) / self.h + slack).min(1.0);
+        if !(u <= w) {
+            return self.speed_bound;
+        }
+        let blossom = |x: f64, y: f64| {
+            q[0] * ((1.0 - x) * (1.0 - y)) + q[1] * ((1.0 - x) * y + x * (1.0 - y)) + q[2] * (x * y)
+        };
+        let m = [blossom(u, u), blossom(u, w), blossom(w, w)]
+            .iter()
+            .map(|r| r.norm())
+            .fold(0.0, f64::max);
+        let rounding = 8.0 * EPS * (q[0].norm() + q[1].norm() + q[2].norm());
+        ((m + rounding) * (1.0 + 16.0 * EPS)).min(self.speed_bound)
     }
 
     /// The agent's position at time `t ∈ [t0, t0 + h]` (exact at the two ends).
