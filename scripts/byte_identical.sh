@@ -12,11 +12,14 @@
 set -euo pipefail
 
 # Blanks the non-reproducible fields: wall times and the progress lines.
+# Result lines (`*.jsonl`) are compared as sets: parallel workers append them in any order.
+# The recording's own directory ($2) reads DIR.
 normalize() {
   sed -E \
+    -e "s#$2#DIR#g" \
     -e 's/"([a-z_]*wall[a-z_]*|[a-z_]*_s|[a-z_]*_ms)": *[-0-9.eE+]+/"\1": WALL/g' \
     -e '/wall|^split|elapsed|real-time/d' \
-    "$1"
+    "$1" | if [[ $1 == *.jsonl ]]; then LC_ALL=C sort; else cat; fi
 }
 
 case "${1:-}" in
@@ -39,7 +42,7 @@ case "${1:-}" in
     a=$2; b=$3; bad=0
     while IFS= read -r f; do
       if [ ! -f "$b/$f" ]; then echo "only in $a: $f"; bad=1; continue; fi
-      if ! cmp -s <(normalize "$a/$f") <(normalize "$b/$f"); then echo "differs: $f"; bad=1; fi
+      if ! cmp -s <(normalize "$a/$f" "$a") <(normalize "$b/$f" "$b"); then echo "differs: $f"; bad=1; fi
     done < <(cd "$a" && find . -type f | sort)
     while IFS= read -r f; do
       [ -f "$a/$f" ] || { echo "only in $b: $f"; bad=1; }

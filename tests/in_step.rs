@@ -180,12 +180,17 @@ fn each_backend_names_the_path_it_certifies() {
 #[test]
 fn a_run_of_no_step_certifies_no_minimum() {
     // The agent starts at its goal: the run ends at its first sample.
-    let w = edited("single_ellipse", |w| w["goal"] = w["agent"]["position"].clone());
+    let w = edited("single_ellipse", |w| {
+        w["goal"] = w["agent"]["position"].clone()
+    });
     for backend in ["rapier", "ode"] {
         let r = report(&w, backend);
         assert_eq!((r.steps, r.certified_intervals), (0, 0));
         assert_eq!(r.certified_min_clearance, None, "{backend}");
         assert_eq!(r.certified_path, None);
-        assert!(r.min_clearance.is_some(), "the sample's clearance is still reported");
+        assert!(
+            r.min_clearance.is_some(),
+            "the sample's clearance is still reported"
+        );
     }
 }

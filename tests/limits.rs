@@ -3,7 +3,7 @@
 //! defaults), and every such world passes them.
 
 use cavf::campaign::{CampaignSpec, generate, load_spec};
-use cavf::world::motion::MotionModel;
+use cavf::world::motion::MotionSpec;
 use cavf::world::{Limits, WorldFile, builtin_worlds, parse_world};
 
 /// The largest counts seen: obstacles, pedestrians, keyframes, steps × bodies, bytes.
@@ -24,9 +24,10 @@ impl Largest {
         let keyframes: usize = w
             .obstacles
             .iter()
-            .filter_map(|o| o.motion.as_ref())
-            .filter(|m| m.model == MotionModel::Waypoints)
-            .map(|m| m.keyframes.as_ref().map_or(0, Vec::len))
+            .filter_map(|o| match &o.motion {
+                Some(MotionSpec::Waypoints(m)) => m.keyframes.as_ref().map(Vec::len),
+                _ => None,
+            })
             .sum();
         let walls = w.bounds.as_ref().map_or(0, |b| 2 * b.min.len());
         let bodies = w.obstacles.len() + pedestrians + walls;

@@ -645,7 +645,7 @@ fn motion_errors_name_their_json_path() {
             r#"{"name": "d", "center": [0, 2], "semi_axes": [0.5, 0.1],
                 "motion": {"model": "oscillation", "keyframes": []}}"#,
             "obstacles[0].motion.keyframes",
-            "not a field of the oscillation model",
+            "unknown field `keyframes`",
         ),
         (
             // Breathing below zero: 0.3 + 0.4 sin(...) reaches -0.1.

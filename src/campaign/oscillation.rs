@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::spec::{Range, check_knob_range};
 use super::uniforms::Uniforms;
 use crate::world::AngleSpec;
-use crate::world::motion::{MotionModel, MotionSpec, SinusoidSpec};
+use crate::world::motion::{MotionSpec, OscillationSpec, SinusoidSpec};
 
 fn zero() -> Range {
     [0.0, 0.0]
@@ -129,16 +129,11 @@ impl OscillationKnobs {
             frequency: AngleSpec::Scalar(f),
             phase: Some(AngleSpec::Scalar(phase)),
         };
-        let motion = MotionSpec {
-            model: MotionModel::Oscillation,
-            interpolation: None,
-            file: None,
-            keyframes: None,
+        let motion = MotionSpec::Oscillation(OscillationSpec {
             center: Some(sinusoid(AngleSpec::Vector(center), phase_c)),
             rotation: Some(sinusoid(rotation, phase_r)),
             semi_axes: Some(sinusoid(AngleSpec::Vector(breathing), phase_s)),
-            track: None,
-        };
+        });
         // Round the enlargement up so that the sphere test stays conservative.
         (motion, reach * (1.0 + 1e-12))
     }

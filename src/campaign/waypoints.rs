@@ -39,7 +39,7 @@ use super::sphere::MovingBall;
 use super::uniforms::Uniforms;
 use crate::world::AngleSpec;
 use crate::world::ObstacleSpec;
-use crate::world::motion::{InterpolationSpec, KeyframeSpec, MotionModel, MotionSpec};
+use crate::world::motion::{InterpolationSpec, KeyframeSpec, MotionSpec, WaypointsSpec};
 
 /// The most keyframes an obstacle may get.
 pub const MAX_KEYFRAMES: usize = 1000;
@@ -230,16 +230,10 @@ impl WaypointKnobs {
             radius,
             rate: 0.0,
         };
-        let motion = MotionSpec {
-            model: MotionModel::Waypoints,
+        let motion = MotionSpec::Waypoints(WaypointsSpec {
             interpolation: Some(self.interpolation),
-            file: None,
             keyframes: Some(keyframes),
-            center: None,
-            rotation: None,
-            semi_axes: None,
-            track: None,
-        };
+        });
         let obstacle = ObstacleSpec {
             center: Vec::new(),
             velocity: None,

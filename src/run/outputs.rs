@@ -30,7 +30,10 @@ pub fn write_world(dir: &Path, file: &WorldFile) -> Result<(), OutputsError> {
     // the world reads inside its own directory, as world files must.
     let mut file = file.clone();
     for (i, o) in file.obstacles.iter_mut().enumerate() {
-        let Some(name) = o.motion.as_mut().and_then(|m| m.file.as_mut()) else {
+        let Some(crate::world::motion::MotionSpec::Track(m)) = o.motion.as_mut() else {
+            continue;
+        };
+        let Some(name) = m.file.as_mut() else {
             continue;
         };
         let copy = format!("tracks/{i}.csv");

@@ -13,7 +13,7 @@
 
 use super::error::{Problem, TOP_LEVEL, WorldError};
 use super::file::WorldFile;
-use super::motion::MotionModel;
+use super::motion::MotionSpec;
 
 /// The bounds on what a world file may ask for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,8 +114,7 @@ impl Limits {
         .map_err(|e| at("obstacles", e))?;
         let mut keyframes = 0usize;
         for (i, o) in world.obstacles.iter().enumerate() {
-            let Some(m) = &o.motion else { continue };
-            if m.model == MotionModel::Waypoints
+            if let Some(MotionSpec::Waypoints(m)) = &o.motion
                 && let Some(k) = &m.keyframes
             {
                 keyframes += k.len();

@@ -61,8 +61,17 @@ pub fn parse_world_with(
         serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
             let located = e.path().clone();
             let inner = e.into_inner();
-            let path = readable_path(&located, &inner.to_string());
-            WorldError::new(name_for_messages, path, Problem::Json(inner))
+            let message = inner.to_string();
+            let path = readable_path(&located, &message);
+            // An error below a `motion` section names its own path there.
+            match super::motion::split_motion_path(&message) {
+                Some((below, rest)) => WorldError::new(
+                    name_for_messages,
+                    format!("{path}.{below}"),
+                    Problem::Motion(rest.to_string()),
+                ),
+                None => WorldError::new(name_for_messages, path, Problem::Json(inner)),
+            }
         })?;
     // Trailing characters after the document are an error too.
     deserializer

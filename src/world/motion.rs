@@ -1,142 +1,202 @@
-//! An obstacle's `motion` section: the `waypoints`, `oscillation` and `track` models
-//! (docs/world-format.md, "Motion models"; the math in docs/obstacles.md).
+//! An obstacle's `motion` section (docs/world-format.md, "Motion models"; the math in
+//! docs/obstacles.md): the registry of the world file's motion models, internally tagged by
+//! `model`, one file per model under `src/world/motion/` (its section's fields and how it
+//! builds its [`Motion`]).
 //!
 //! Without `motion` an obstacle follows the paper's constant model from its `center`,
-//! `velocity`, `orientation`, `angular_velocity`, `semi_axes`, `semi_axes_rate`. With
-//!
-//! - `waypoints` and `track`, the pose comes from the keyframes alone: `center` and `semi_axes`
-//!   are left out, and `velocity`, `orientation`, `angular_velocity`, `semi_axes_rate` are left
-//!   out or zero;
-//! - `oscillation`, those fields are the constant part and the sinusoids are added to it.
+//! `velocity`, `orientation`, `angular_velocity`, `semi_axes`, `semi_axes_rate`. With a
+//! keyframed model (`waypoints`, `track`) the pose comes from the keyframes alone: `center` and
+//! `semi_axes` are left out, and `velocity`, `orientation`, `angular_velocity`,
+//! `semi_axes_rate` are left out or zero; with `oscillation`, those fields are the constant
+//! part and the sinusoids are added to it.
 
+use std::fmt;
 use std::path::Path;
 use std::sync::Arc;
 
 use nalgebra::{SVector, Vector3};
-use serde::{Deserialize, Serialize};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use super::angle::AngleSpec;
-use super::error::{Problem, WorldError};
+use super::error::{Problem, TOP_LEVEL, WorldError, readable_path};
 use super::file::{ObstacleSpec, WorldFile};
 use super::files::{FileRoots, LoadOptions};
-use super::track::{Track, parse_track_limited};
+use super::track::parse_track_limited;
 use super::validate::{MAX_LENGTH, MIN_LENGTH};
 use crate::geometry::Obstacle;
-use crate::geometry::motion::{
-    Constant, Interpolation, Keyframe, Motion, Oscillation, Sinusoid, Waypoints,
-};
+use crate::geometry::motion::{Constant, Motion};
 
-/// The motion model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MotionModel {
-    /// Timed keyframes in the world file.
-    Waypoints,
-    /// The constant model plus sinusoids.
-    Oscillation,
-    /// Timed keyframes from a CSV file.
-    Track,
+/// A motion model of the world file: its section's fields (a serde struct with
+/// `deny_unknown_fields`, its `model` name aside) and how it builds the obstacle's motion.
+pub trait MotionConfig:
+    Clone + fmt::Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static
+{
+    /// Whether the pose comes from keyframes rather than from the obstacle's constant-model
+    /// fields (which are then left out, or zero).
+    const KEYFRAMED: bool;
+    /// The field that carries the model's motion (for errors about the whole motion).
+    const FIELD: &'static str;
+    /// The field named when the shape fails over the duration.
+    const SHAPE_FIELD: &'static str;
+
+    /// The motion of a world of dimension `D`; `constant` builds the constant model from the
+    /// obstacle's own fields; errors name their path under `at`.
+    fn build<const D: usize>(
+        &self,
+        at: &At,
+        constant: impl FnOnce() -> Result<Constant<D>, WorldError>,
+    ) -> Result<Arc<dyn Motion<D>>, WorldError>;
 }
 
-impl MotionModel {
-    /// The name as written in world files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MotionModel::Waypoints => "waypoints",
-            MotionModel::Oscillation => "oscillation",
-            MotionModel::Track => "track",
+/// The registry: one line per motion model, `Variant = "name" => module::Spec`, which declares
+/// the module `src/world/motion/module.rs` and generates [`MotionSpec`]'s variant.
+macro_rules! motions {
+    ($($(#[$doc:meta])* $variant:ident = $name:literal => $module:ident :: $spec:ident,)+) => {
+        $(pub mod $module;)+
+        $(pub use $module::$spec;)+
+
+        /// `obstacles[i].motion`: one model, internally tagged by `model`.
+        #[derive(Clone, Debug, PartialEq, Serialize)]
+        #[serde(tag = "model")]
+        pub enum MotionSpec {
+            $($(#[$doc])* #[serde(rename = $name)] $variant($spec),)+
+        }
+
+        impl MotionSpec {
+            /// The model names, as written in world files.
+            pub const MODELS: &'static [&'static str] = &[$($name),+];
+
+            /// The model's name.
+            pub fn model(&self) -> &'static str {
+                match self {
+                    $(MotionSpec::$variant(_) => $name,)+
+                }
+            }
+
+            /// Whether the pose comes from keyframes (`waypoints`, `track`) rather than from the
+            /// obstacle's constant-model fields.
+            pub fn is_keyframed(&self) -> bool {
+                match self {
+                    $(MotionSpec::$variant(_) => <$spec as MotionConfig>::KEYFRAMED,)+
+                }
+            }
+
+            fn fields(&self) -> (&'static str, &'static str) {
+                match self {
+                    $(MotionSpec::$variant(_) => (
+                        <$spec as MotionConfig>::FIELD,
+                        <$spec as MotionConfig>::SHAPE_FIELD,
+                    ),)+
+                }
+            }
+
+            fn build<const D: usize>(
+                &self,
+                at: &At,
+                constant: impl FnOnce() -> Result<Constant<D>, WorldError>,
+            ) -> Result<Arc<dyn Motion<D>>, WorldError> {
+                match self {
+                    $(MotionSpec::$variant(s) => s.build::<D>(at, constant),)+
+                }
+            }
+
+            /// The section of the model `name` from its other fields.
+            fn from_fields(
+                name: &str,
+                fields: serde_json::Value,
+            ) -> Option<Result<Self, serde_path_to_error::Error<serde_json::Error>>> {
+                match name {
+                    $($name => Some(serde_path_to_error::deserialize(fields).map(MotionSpec::$variant)),)+
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+motions! {
+    /// Timed keyframes in the world file.
+    Waypoints = "waypoints" => waypoints::WaypointsSpec,
+    /// The constant model plus sinusoids.
+    Oscillation = "oscillation" => oscillation::OscillationSpec,
+    /// Timed keyframes from a CSV file.
+    Track = "track" => track::TrackSpec,
+}
+
+pub use oscillation::SinusoidSpec;
+pub use waypoints::{InterpolationSpec, KeyframeSpec};
+
+/// How an error inside a motion section names its path below the section: the message
+/// `motion field `PATH`: MESSAGE`, which the world loader turns into the path
+/// `...motion.PATH` ([`split_motion_path`]).
+const LOCATED: &str = "motion field `";
+
+fn located(path: &str, message: impl fmt::Display) -> String {
+    format!("{LOCATED}{path}`: {message}")
+}
+
+/// `(PATH, MESSAGE)` of a message made by a motion section's deserializer for an error at
+/// `PATH` below the section; `None` for any other message.
+pub fn split_motion_path(message: &str) -> Option<(&str, &str)> {
+    let rest = message.strip_prefix(LOCATED)?;
+    let end = rest.find("`: ")?;
+    Some((&rest[..end], &rest[end + 3..]))
+}
+
+/// The section is read whole, its `model` picks the variant, and the variant's fields are read
+/// with their own paths, so that an error names the field below the section
+/// (`obstacles[0].motion.keyframes[1].t`), as a plain struct's would.
+impl<'de> Deserialize<'de> for MotionSpec {
+    fn deserialize<De: Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
+        use serde::de::Error;
+        let mut fields = serde_json::Map::<String, serde_json::Value>::deserialize(d)?;
+        let name = match fields.remove("model") {
+            None => return Err(De::Error::missing_field("model")),
+            Some(serde_json::Value::String(s)) => s,
+            Some(other) => {
+                return Err(De::Error::custom(located(
+                    "model",
+                    format!("invalid type: {other}, expected a motion model name"),
+                )));
+            }
+        };
+        let unknown = || {
+            let names: Vec<String> = MotionSpec::MODELS
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect();
+            located(
+                "model",
+                format!(
+                    "unknown variant `{name}`, expected one of {}",
+                    names.join(", ")
+                ),
+            )
+        };
+        match MotionSpec::from_fields(&name, serde_json::Value::Object(fields)) {
+            None => Err(De::Error::custom(unknown())),
+            Some(Ok(spec)) => Ok(spec),
+            Some(Err(e)) => {
+                let message = e.inner().to_string();
+                let path = readable_path(e.path(), &message);
+                Err(De::Error::custom(if path == TOP_LEVEL {
+                    message
+                } else {
+                    located(&path, message)
+                }))
+            }
         }
     }
-}
-
-/// How keyframes are joined (`"cubic"`, the default, or `"linear"`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum InterpolationSpec {
-    /// C¹ cubic Hermite pieces.
-    #[default]
-    Cubic,
-    /// Straight segments.
-    Linear,
-}
-
-/// `obstacles[i].motion`. Which fields a model takes: `waypoints`: `interpolation`,
-/// `keyframes`; `track`: `file`, `interpolation`; `oscillation`: `center`, `rotation`,
-/// `semi_axes` (each optional).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MotionSpec {
-    /// The model.
-    pub model: MotionModel,
-    /// Interpolation of keyframes (default cubic).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub interpolation: Option<InterpolationSpec>,
-    /// The track's CSV file, relative to the world file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub file: Option<String>,
-    /// The keyframes of `waypoints`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub keyframes: Option<Vec<KeyframeSpec>>,
-    /// The center's sinusoid (oscillation).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<SinusoidSpec>,
-    /// The orientation's sinusoid (oscillation): heading (2D) or rotation vector (3D).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation: Option<SinusoidSpec>,
-    /// The semi-axes' sinusoid (oscillation).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub semi_axes: Option<SinusoidSpec>,
-    /// The track's rows, read when the world is loaded ([`resolve_tracks`]).
-    #[serde(skip)]
-    pub track: Option<Arc<Track>>,
-}
-
-/// One keyframe of `waypoints`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct KeyframeSpec {
-    /// Time, s.
-    pub t: f64,
-    /// Center.
-    pub center: Vec<f64>,
-    /// Heading θ (2D, a number) or rotation vector (3D, an array); default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation: Option<AngleSpec>,
-    /// Semi-axes.
-    pub semi_axes: Vec<f64>,
-    /// The center's velocity here (cubic only; default: finite differences).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<Vec<f64>>,
-    /// The rate of `rotation` here (cubic only; default: finite differences).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation_rate: Option<AngleSpec>,
-    /// The semi-axes' rate here (cubic only; default: finite differences).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub semi_axes_rate: Option<Vec<f64>>,
-}
-
-/// `A ⊙ sin(2π f t + φ)`: amplitudes, frequencies (Hz; one number for every component, or one
-/// per component) and phases (rad; default 0).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SinusoidSpec {
-    /// Amplitudes: an array (a number for the 2D heading).
-    pub amplitude: AngleSpec,
-    /// Frequencies, Hz (≥ 0).
-    pub frequency: AngleSpec,
-    /// Phases, rad (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub phase: Option<AngleSpec>,
 }
 
 /// Names the CSV file of every `track` motion by its absolute path (`base`, the world file's
 /// directory, joined with the file and made canonical; left as written if it cannot be).
 pub fn absolute_track_files(world: &mut WorldFile, base: &Path) {
     for o in &mut world.obstacles {
-        let Some(m) = o.motion.as_mut() else { continue };
-        if m.model != MotionModel::Track {
+        let Some(MotionSpec::Track(m)) = o.motion.as_mut() else {
             continue;
-        }
+        };
         if let Some(name) = &m.file
             && let Ok(full) = base.join(name).canonicalize()
         {
@@ -156,10 +216,9 @@ pub fn resolve_tracks(
 ) -> Result<(), WorldError> {
     let mut roots: Option<FileRoots> = None;
     for (i, o) in world.obstacles.iter_mut().enumerate() {
-        let Some(m) = o.motion.as_mut() else { continue };
-        if m.model != MotionModel::Track {
+        let Some(MotionSpec::Track(m)) = o.motion.as_mut() else {
             continue;
-        }
+        };
         let at = format!("obstacles[{i}].motion.file");
         let Some(name) = &m.file else {
             return Err(err(file, at, "a track needs its CSV `file`"));
@@ -181,17 +240,23 @@ fn err(file: &str, path: impl Into<String>, message: impl Into<String>) -> World
 }
 
 /// Checks builder: names the world file and the obstacle's path.
-struct At<'a> {
+pub struct At<'a> {
     file: &'a str,
     prefix: String,
 }
 
 impl At<'_> {
-    fn err(&self, path: &str, message: impl Into<String>) -> WorldError {
+    /// An error at `PREFIX.path`.
+    pub fn err(&self, path: &str, message: impl Into<String>) -> WorldError {
         err(self.file, format!("{}.{path}", self.prefix), message)
     }
 
-    fn vector<const D: usize>(&self, path: &str, v: &[f64]) -> Result<SVector<f64, D>, WorldError> {
+    /// A vector of `D` finite numbers.
+    pub fn vector<const D: usize>(
+        &self,
+        path: &str,
+        v: &[f64],
+    ) -> Result<SVector<f64, D>, WorldError> {
         if v.len() != D {
             return Err(WorldError::new(
                 self.file,
@@ -209,7 +274,7 @@ impl At<'_> {
     }
 
     /// The heading (2D, a number) or the rotation vector (3D, an array of 3).
-    fn rotation<const D: usize>(
+    pub fn rotation<const D: usize>(
         &self,
         path: &str,
         a: &Option<AngleSpec>,
@@ -236,7 +301,7 @@ impl At<'_> {
     }
 
     /// `n` numbers from a number (broadcast) or an array of `n`.
-    fn components(
+    pub fn components(
         &self,
         path: &str,
         a: &AngleSpec,
@@ -277,44 +342,11 @@ pub(super) fn obstacle<const D: usize>(
         file,
         prefix: format!("obstacles[{i}].motion"),
     };
-    // Fields that belong to other models.
-    let foreign: &[(&str, bool)] = match m.model {
-        MotionModel::Waypoints => &[
-            ("file", m.file.is_some()),
-            ("center", m.center.is_some()),
-            ("rotation", m.rotation.is_some()),
-            ("semi_axes", m.semi_axes.is_some()),
-        ],
-        MotionModel::Track => &[
-            ("keyframes", m.keyframes.is_some()),
-            ("center", m.center.is_some()),
-            ("rotation", m.rotation.is_some()),
-            ("semi_axes", m.semi_axes.is_some()),
-        ],
-        MotionModel::Oscillation => &[
-            ("file", m.file.is_some()),
-            ("keyframes", m.keyframes.is_some()),
-            ("interpolation", m.interpolation.is_some()),
-        ],
-    };
-    if let Some((name, _)) = foreign.iter().find(|(_, present)| *present) {
-        return Err(at.err(
-            name,
-            format!("not a field of the {} model", m.model.as_str()),
-        ));
+    if m.is_keyframed() {
+        keyframed_fields_absent(file, i, o)?;
     }
-    let motion: Arc<dyn Motion<D>> = match m.model {
-        MotionModel::Oscillation => Arc::new(oscillation::<D>(&at, m, constant()?)?),
-        MotionModel::Waypoints | MotionModel::Track => {
-            keyframed_fields_absent(file, i, o)?;
-            Arc::new(waypoints::<D>(&at, m)?)
-        }
-    };
-    let shape = if m.model == MotionModel::Oscillation {
-        "semi_axes"
-    } else {
-        m.model.as_str_field()
-    };
+    let motion = m.build::<D>(&at, constant)?;
+    let (field, shape) = m.fields();
     let obstacle =
         Obstacle::with_motion(motion, duration).map_err(|e| at.err(shape, e.to_string()))?;
     let low = obstacle.motion.lowest_semi_axis(duration);
@@ -331,30 +363,11 @@ pub(super) fn obstacle<const D: usize>(
         st.center.abs().max() + st.semi_axes.max() + obstacle.speed_bound(0.0, duration) * duration;
     if !(reach <= MAX_LENGTH) {
         return Err(at.err(
-            m.model.as_str_field(),
+            field,
             format!("the obstacle may reach {reach} m from the origin over the duration: expected within ±1e6 m (the supported scale)"),
         ));
     }
     Ok(obstacle)
-}
-
-impl MotionSpec {
-    /// Whether the pose comes from keyframes (`waypoints`, `track`) rather than from the
-    /// obstacle's constant-model fields.
-    pub fn is_keyframed(&self) -> bool {
-        self.model != MotionModel::Oscillation
-    }
-}
-
-impl MotionModel {
-    /// The field of the spec that carries the model's motion (for errors about the whole).
-    fn as_str_field(self) -> &'static str {
-        match self {
-            MotionModel::Waypoints => "keyframes",
-            MotionModel::Track => "file",
-            MotionModel::Oscillation => "model",
-        }
-    }
 }
 
 /// With `waypoints` or `track`, the constant model's fields are left out (or zero).
@@ -384,174 +397,4 @@ fn keyframed_fields_absent(file: &str, i: usize, o: &ObstacleSpec) -> Result<(),
         }
     }
     Ok(())
-}
-
-fn interpolation(spec: Option<InterpolationSpec>) -> Interpolation {
-    match spec.unwrap_or_default() {
-        InterpolationSpec::Cubic => Interpolation::Cubic,
-        InterpolationSpec::Linear => Interpolation::Linear,
-    }
-}
-
-/// The keyframes of `waypoints` (from the file) or `track` (from its CSV rows).
-fn waypoints<const D: usize>(at: &At, m: &MotionSpec) -> Result<Waypoints<D>, WorldError> {
-    let interp = interpolation(m.interpolation);
-    let keys: Vec<Keyframe<D>> = match m.model {
-        MotionModel::Track => {
-            let Some(track) = &m.track else {
-                return Err(at.err(
-                    "file",
-                    "the track's CSV file was not read: load the world from its file",
-                ));
-            };
-            if track.dimension != D {
-                return Err(at.err(
-                    "file",
-                    format!(
-                        "{}: a {}D track in a {D}D world",
-                        track.file, track.dimension
-                    ),
-                ));
-            }
-            track
-                .rows
-                .iter()
-                .map(|r| {
-                    let mut rot = Vector3::zeros();
-                    for (k, x) in r.rotation.iter().enumerate() {
-                        rot[k] = *x;
-                    }
-                    Keyframe::new(
-                        r.t,
-                        SVector::from_column_slice(&r.center),
-                        rot,
-                        SVector::from_column_slice(&r.semi_axes),
-                    )
-                })
-                .collect()
-        }
-        _ => {
-            let Some(list) = &m.keyframes else {
-                return Err(at.err(
-                    "keyframes",
-                    "the waypoints model needs `keyframes` (at least one)",
-                ));
-            };
-            if list.is_empty() {
-                return Err(at.err("keyframes", "at least one keyframe is needed"));
-            }
-            let mut keys = Vec::with_capacity(list.len());
-            for (k, s) in list.iter().enumerate() {
-                let p = |f: &str| format!("keyframes[{k}].{f}");
-                if !s.t.is_finite() {
-                    return Err(at.err(&p("t"), format!("{} is not finite", s.t)));
-                }
-                if let Some(prev) = list[..k].last()
-                    && !(s.t > prev.t)
-                {
-                    return Err(at.err(&p("t"), "keyframes must be in increasing time order"));
-                }
-                let semi_axes = at.vector::<D>(&p("semi_axes"), &s.semi_axes)?;
-                if let Some(j) =
-                    (0..D).find(|&j| !(MIN_LENGTH..=MAX_LENGTH).contains(&semi_axes[j]))
-                {
-                    return Err(at.err(
-                        &p("semi_axes"),
-                        format!(
-                            "semi-axis {j} = {} is outside [1e-6, 1e6] m (the supported scale)",
-                            semi_axes[j]
-                        ),
-                    ));
-                }
-                let center = at.vector::<D>(&p("center"), &s.center)?;
-                if let Some(j) = (0..D).find(|&j| center[j].abs() > MAX_LENGTH) {
-                    return Err(at.err(
-                        &p("center"),
-                        format!(
-                            "component {j} = {} is not within ±1e6 m (the supported scale)",
-                            center[j]
-                        ),
-                    ));
-                }
-                let mut key = Keyframe::new(
-                    s.t,
-                    center,
-                    at.rotation::<D>(&p("rotation"), &s.rotation)?,
-                    semi_axes,
-                );
-                let rates = [
-                    ("velocity", s.velocity.is_some()),
-                    ("rotation_rate", s.rotation_rate.is_some()),
-                    ("semi_axes_rate", s.semi_axes_rate.is_some()),
-                ];
-                if interp == Interpolation::Linear
-                    && let Some((name, _)) = rates.iter().find(|(_, given)| *given)
-                {
-                    return Err(at.err(&p(name), "rates are given only with cubic interpolation"));
-                }
-                if let Some(v) = &s.velocity {
-                    key.velocity = Some(at.vector::<D>(&p("velocity"), v)?);
-                }
-                if s.rotation_rate.is_some() {
-                    key.rotation_rate =
-                        Some(at.rotation::<D>(&p("rotation_rate"), &s.rotation_rate)?);
-                }
-                if let Some(v) = &s.semi_axes_rate {
-                    key.semi_axes_rate = Some(at.vector::<D>(&p("semi_axes_rate"), v)?);
-                }
-                keys.push(key);
-            }
-            keys
-        }
-    };
-    Waypoints::new(keys, interp).map_err(|e| at.err(m.model.as_str_field(), e.to_string()))
-}
-
-/// The constant part plus the sinusoids.
-fn oscillation<const D: usize>(
-    at: &At,
-    m: &MotionSpec,
-    base: Constant<D>,
-) -> Result<Oscillation<D>, WorldError> {
-    fn sinusoid<const N: usize>(
-        at: &At,
-        path: &str,
-        s: &Option<SinusoidSpec>,
-        n: usize,
-        scalar: bool,
-    ) -> Result<Sinusoid<N>, WorldError> {
-        let Some(s) = s else {
-            return Ok(Sinusoid::zero());
-        };
-        let amplitude = at.components(&format!("{path}.amplitude"), &s.amplitude, n, scalar)?;
-        let frequency = at.components(&format!("{path}.frequency"), &s.frequency, n, true)?;
-        let phase = match &s.phase {
-            None => vec![0.0; n],
-            Some(p) => at.components(&format!("{path}.phase"), p, n, true)?,
-        };
-        if let Some(k) = frequency.iter().position(|f| !(*f >= 0.0)) {
-            return Err(at.err(
-                &format!("{path}.frequency"),
-                format!(
-                    "component {k} = {} is negative: expected a frequency ≥ 0 Hz",
-                    frequency[k]
-                ),
-            ));
-        }
-        let mut out = Sinusoid::<N>::zero();
-        for k in 0..n {
-            out.amplitude[k] = amplitude[k];
-            out.frequency[k] = frequency[k];
-            out.phase[k] = phase[k];
-        }
-        Ok(out)
-    }
-    let k = if D == 2 { 1 } else { 3 };
-    let osc = Oscillation {
-        center: sinusoid::<D>(at, "center", &m.center, D, false)?,
-        rotation: sinusoid::<3>(at, "rotation", &m.rotation, k, D == 2)?,
-        semi_axes: sinusoid::<D>(at, "semi_axes", &m.semi_axes, D, false)?,
-        base,
-    };
-    Ok(osc)
 }
