@@ -1,5 +1,5 @@
-//! Cost of one control evaluation of every controller (the CAVF and the four baselines) with
-//! M = 1, 10, 100 obstacles, 2D and 3D.
+//! Cost of one control evaluation of every controller (the CAVF and the five baselines) with
+//! M = 1, 10, 50, 100 obstacles, 2D and 3D (ORCA, 2D only, is left out of the 3D group).
 //!
 //! Obstacles: translating, deforming ellipses/ellipsoids with seeded random semi-axes and
 //! orientations, one per cell of a grid of unit cells (as in `benches/field.rs`); each
@@ -78,11 +78,14 @@ fn world<const D: usize>(
 
 fn bench_dim<const D: usize>(c: &mut Criterion, name: &str) {
     let mut group = c.benchmark_group(name);
-    for m in [1usize, 10, 100] {
+    for m in [1usize, 10, 50, 100] {
         let (obstacles, goal, points) = world::<D>(m, 0x9E37_79B9_7F4A_7C15 ^ m as u64);
         let velocity = SVector::<f64, D>::from_fn(|i, _| 0.3 - 0.1 * i as f64);
         let t = 0.5;
         for kind in ControllerKind::ALL {
+            if D != 2 && kind == ControllerKind::Orca {
+                continue;
+            }
             let mut controller: Box<dyn Controller<D>> = match kind {
                 ControllerKind::Cavf => {
                     let scene =

@@ -42,6 +42,8 @@ fn departure<const D: usize>(
 fn check(name: &str, spec: &CampaignSpec, seeds: std::ops::Range<u64>) -> Vec<String> {
     let runs: Vec<(u64, ControllerKind)> = seeds
         .flat_map(|s| ControllerKind::ALL.into_iter().map(move |k| (s, k)))
+        // ORCA is 2D only (a 3D world is a setup error, tests/orca.rs).
+        .filter(|(_, k)| spec.dimension == 2 || *k != ControllerKind::Orca)
         .collect();
     runs.into_par_iter()
         .filter_map(|(seed, kind)| {

@@ -5,7 +5,7 @@ crate and its CLI, with your own controller, NumPy results and a Gymnasium envir
   ``.to_dict()``; :func:`worlds` lists the built-in worlds; bad worlds raise
   :class:`WorldError` (``.file``, ``.path``: the JSON path, as the CLI prints it).
 - :func:`run` — one world with a built-in controller (``"cavf"``, ``"nominal"``,
-  ``"modulation"``, ``"cbf"``, ``"apf"``) or a Python callable
+  ``"modulation"``, ``"cbf"``, ``"apf"``, ``"orca"``) or a Python callable
   ``u = f(t, position, velocity, obstacles)``; returns a :class:`Result`.
 - :func:`campaign` — many generated worlds; a Python controller runs in worker processes.
   :func:`default_spec` is the default campaign spec (what ``cavf campaign --print-spec``
@@ -66,8 +66,9 @@ __all__ = [
     "BACKENDS",
 ]
 
-#: The built-in controllers, by name.
-CONTROLLERS = ("cavf", "nominal", "modulation", "cbf", "apf")
+#: The built-in controllers, by name, in the order of the registry
+#: (``src/controllers/params.rs``).
+CONTROLLERS: tuple = tuple(_cavf.CONTROLLERS)
 #: The backends, as the CLI's ``--backend`` names them: Rapier (the physics engine), a plain RK4
 #: integration of the closed loop (``ode``) and explicit Euler, the authors' integrator
 #: (``euler``).

@@ -12,6 +12,9 @@ __version__: str
 """The version of the package and of the Rust crate it binds."""
 BACKENDS: list[str]
 """Every backend by name, as the CLI's ``--backend``: ``rapier``, ``ode``, ``euler``."""
+CONTROLLERS: list[str]
+"""Every controller by name, as the CLI's ``--controller``: ``cavf``, ``nominal``,
+``modulation``, ``cbf``, ``apf``, ``orca``."""
 
 class WorldError(ValueError):
     """A world that cannot be read, parsed or accepted (the CLI's message, exit 2 there)."""

@@ -1475,6 +1475,10 @@ fn _cavf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WorldError", py.get_type::<WorldError>())?;
     m.add("SpecError", py.get_type::<SpecError>())?;
     m.add("BACKENDS", backends())?;
+    m.add(
+        "CONTROLLERS",
+        ControllerKind::ALL.map(|k| k.name()).to_vec(),
+    )?;
     m.add_class::<PyWorld>()?;
     m.add_class::<PyObstacles>()?;
     m.add_class::<NativeController>()?;

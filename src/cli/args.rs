@@ -113,7 +113,15 @@ impl ValueEnum for BackendKind {
     }
 }
 
-/// `--controller KIND`: a controller kind by name.
+/// The `--controller` parser: one of the registered names (which `--help` lists, from the
+/// registry), as its [`ControllerKind`].
+pub fn controller_parser() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(ControllerKind::ALL.map(|k| k.name()))
+        .map(|name: String| ControllerKind::parse(&name).unwrap_or_default())
+}
+
+/// A controller kind by name (`cavf compare --controllers`).
 pub fn parse_controller(name: &str) -> Result<ControllerKind, String> {
     ControllerKind::parse(name).ok_or_else(|| {
         let kinds: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
@@ -132,9 +140,8 @@ pub struct RunArgs {
     /// Write trajectory.csv, report.json and the figures (SVG) into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run this controller (with its defaults) instead of the world's `controller` section:
-    /// cavf, nominal, modulation, cbf or apf.
-    #[arg(long, value_parser = parse_controller)]
+    /// Run this controller (with its defaults) instead of the world's `controller` section.
+    #[arg(long, value_parser = controller_parser())]
     pub controller: Option<ControllerKind>,
     /// The law: `paper` (the world file as written) or `authors` (every option of the authors'
     /// code on, docs/authors.md).
@@ -164,9 +171,8 @@ pub struct ValidateArgs {
     /// Print the reports as a JSON array instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Run this controller (with its defaults) instead of the world's `controller` section:
-    /// cavf, nominal, modulation, cbf or apf.
-    #[arg(long, value_parser = parse_controller)]
+    /// Run this controller (with its defaults) instead of the world's `controller` section.
+    #[arg(long, value_parser = controller_parser())]
     pub controller: Option<ControllerKind>,
     /// The law: `paper` (the world file as written) or `authors` (every option of the authors'
     /// code on, docs/authors.md).
@@ -240,9 +246,8 @@ pub struct CampaignArgs {
     /// has the wrong length or a coordinate outside [0, 1].
     #[arg(long, value_name = "Z", allow_hyphen_values = true)]
     pub print_world: Option<String>,
-    /// Run this controller (with its defaults) instead of the world's `controller` section:
-    /// cavf, nominal, modulation, cbf or apf.
-    #[arg(long, value_parser = parse_controller)]
+    /// Run this controller (with its defaults) instead of the world's `controller` section.
+    #[arg(long, value_parser = controller_parser())]
     pub controller: Option<ControllerKind>,
     /// The law: `paper` (the world file as written) or `authors` (every option of the authors'
     /// code on, docs/authors.md).

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use super::args::parse_controller;
+use super::args::controller_parser;
 use super::{CliError, emit};
 use crate::campaign::CampaignSpec;
 use crate::controllers::ControllerKind;
@@ -54,9 +54,8 @@ pub struct FalsifyArgs {
     /// The dimension of the built-in default spec (when no SPEC is given).
     #[arg(long, default_value_t = 2)]
     pub dimension: usize,
-    /// Run this controller (with its defaults) instead of the world's `controller` section:
-    /// cavf, nominal, modulation, cbf or apf.
-    #[arg(long, value_parser = parse_controller)]
+    /// Run this controller (with its defaults) instead of the world's `controller` section.
+    #[arg(long, value_parser = controller_parser())]
     pub controller: Option<ControllerKind>,
     /// Evaluations per method (≥ 1).
     #[arg(long, default_value_t = 1000)]

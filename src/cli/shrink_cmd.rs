@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::args::parse_controller;
+use super::args::controller_parser;
 use super::{CliError, emit};
 use crate::controllers::ControllerKind;
 use crate::run::{AnyOutcome, BackendKind, RunOptions, run};
@@ -21,7 +21,7 @@ pub struct ShrinkArgs {
     pub world: PathBuf,
     /// Run this controller (with its defaults) instead of the world's `controller` section;
     /// the shrunk world records it.
-    #[arg(long, value_parser = parse_controller)]
+    #[arg(long, value_parser = controller_parser())]
     pub controller: Option<ControllerKind>,
     /// The output directory.
     #[arg(long)]

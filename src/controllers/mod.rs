@@ -1,7 +1,7 @@
 //! Baseline controllers, each from its published formula, behind the controller-agnostic
 //! [`crate::sim::Controller`] trait, so that they run in the same worlds, through
 //! the same backends and under the same oracle as the CAVF (nalgebra only, plus `clarabel` for
-//! the CBF's quadratic program).
+//! the CBF's quadratic program and `dodgy_2d` for ORCA).
 //!
 //! - [`nominal`]: a PD law to the goal, obstacle-blind.
 //! - [`modulation`]: dynamical-system modulation (Khansari-Zadeh & Billard 2012; Huber,
@@ -9,6 +9,8 @@
 //! - [`cbf`]: a second-order control-barrier-function safety filter over the nominal law.
 //! - [`apf`]: artificial potential fields (Khatib 1986) with the velocity-dependent repulsion
 //!   of Ge & Cui (2002).
+//! - [`orca`]: optimal reciprocal collision avoidance (van den Berg et al. 2011) through the
+//!   `dodgy_2d` crate, tracked by the double integrator (2D only).
 //! - [`cavf`]: the CAVF's registry entry (its parameters are the world's `field` and
 //!   `control` sections).
 //! - [`params`]: the registry: [`ControllerKind`], [`ControllerParams`] (the serde-tagged
@@ -30,6 +32,7 @@ pub mod cbf;
 pub mod domain;
 pub mod modulation;
 pub mod nominal;
+pub mod orca;
 pub mod params;
 
 pub use apf::{Apf, ApfParams};

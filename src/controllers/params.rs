@@ -163,6 +163,8 @@ controllers! {
     Cbf = "cbf" => super::cbf::CbfParams,
     /// Artificial potential fields (Khatib 1986; Ge & Cui 2002).
     Apf = "apf" => super::apf::ApfParams,
+    /// Optimal reciprocal collision avoidance (van den Berg et al. 2011), 2D.
+    Orca = "orca" => super::orca::OrcaParams,
 }
 
 impl ControllerKind {
