@@ -162,8 +162,13 @@ fn orca_deviates_from_a_preferred_velocity_that_hits_the_disc() {
     let preferred = orca.preferred_velocity(&p);
     assert!(closest_approach(p, preferred, c, Vector2::zeros(), 2.0) < 0.25);
     let (chosen, _) = orca.orca_velocity(0.0, &p, &Vector2::zeros());
-    assert!(closest_approach(p, chosen, c, Vector2::zeros(), 2.0) >= 0.25 - 1e-6);
-    assert!(chosen.y.abs() > 1e-3, "{chosen:?}");
+    // The nearest admissible velocity grazes the disc at the horizon: outside, on the boundary.
+    let d = closest_approach(p, chosen, c, Vector2::zeros(), 2.0);
+    assert!(
+        (d - 0.25).abs() < 1e-5,
+        "closest approach {d}, v = {chosen:?}"
+    );
+    assert!((chosen - preferred).norm() > 1.0, "{chosen:?}");
 }
 
 #[test]
@@ -219,14 +224,16 @@ fn orca_in_3d_is_a_clear_error() {
 
 #[test]
 fn orca_parameters_are_validated_with_their_names() {
-    let text = r#"{"name": "t", "agent": {"position": [0.0, 0.0]}, "goal": [1.0, 0.0],
+    let text = r#"{"name": "t", "time": {"dt": 0.01, "duration": 1.0},
+        "agent": {"position": [0.0, 0.0]}, "goal": [1.0, 0.0],
         "controller": {"kind": "orca", "time_horizon": -1.0}}"#;
     let e = parse_world("t", text)
         .and_then(|f| f.validate("t").map(|_| ()))
         .err()
         .expect("a negative horizon is refused");
     assert!(e.to_string().contains("time_horizon"), "{e}");
-    let unknown = r#"{"name": "t", "agent": {"position": [0.0, 0.0]}, "goal": [1.0, 0.0],
+    let unknown = r#"{"name": "t", "time": {"dt": 0.01, "duration": 1.0},
+        "agent": {"position": [0.0, 0.0]}, "goal": [1.0, 0.0],
         "controller": {"kind": "orca", "horizon": 1.0}}"#;
     assert!(parse_world("t", unknown).is_err());
 }

@@ -4,9 +4,14 @@
 //!
 //! At each evaluation `(t, P, V)`:
 //!
-//! - the preferred velocity is the nominal law's: `v_pref = −k_f (P − Pf)`, capped at
-//!   `max_speed` when it is set (with `k_f = kp/kv` of the nominal law, ORCA with no obstacle in
-//!   range is the nominal law exactly);
+//! - the preferred velocity is the nominal law's, turned by a small fixed angle `δ`:
+//!   `v_pref = −k_f R(δ) (P − Pf)`, capped at `max_speed` when it is set (with `k_f = kp/kv`
+//!   of the nominal law and `δ = 0`, ORCA with no obstacle in range is the nominal law). The
+//!   angle breaks exact symmetries, as RVO2's examples perturb the preferred velocity: heading
+//!   straight at a disc's centre, or at an obstacle coming head-on, ORCA's half-plane is normal
+//!   to the preferred velocity and the agent would only slow down or back away, never step
+//!   aside. `δ` is fixed instead of random so that runs repeat bit for bit; `δ = 0.01 rad`
+//!   costs `1 − cos δ = 5·10⁻⁵` of the speed toward the goal;
 //! - each obstacle enters as a disc that bounds its ellipse at time t: centred at the ellipse's
 //!   centre `c(t)`, of radius its largest semi-axis `max_i s_i(t)`, moving at the centre's
 //!   velocity `ċ(t)` (the agent's radius `r` is ORCA's own agent radius, so the disc is inflated
@@ -40,8 +45,8 @@
 //! exactly at the cut-off centre, is replaced by a fixed shift of that disc's velocity).
 //!
 //! Defaults: `k_f = 1 s⁻¹`, `k_v = 4 s⁻¹` (the nominal law `kp = 4 s⁻²`, `kv = 4 s⁻¹` written
-//! as `kv (v_pref − V)`), `τ = τ_walls = 2 s`, no speed cap, `time_step = 0.01 s` (the world
-//! file's default `dt`).
+//! as `kv (v_pref − V)`), `τ = τ_walls = 2 s`, no speed cap, `δ = 0.01 rad`,
+//! `time_step = 0.01 s` (the world file's default `dt`).
 
 use std::borrow::Cow;
 
@@ -68,6 +73,8 @@ pub struct OrcaParams {
     pub wall_time_horizon: f64,
     /// The largest speed `v_max > 0` of `v_pref` and `v_orca`, m/s; `None`: `‖v_pref‖`.
     pub max_speed: Option<f64>,
+    /// The angle `δ` (|δ| < π/2) the preferred velocity is turned by, rad (breaks symmetries).
+    pub perturbation: f64,
     /// RVO2's time step `> 0` (leaving a disc the agent is inside of), s.
     pub time_step: f64,
 }
@@ -80,6 +87,7 @@ impl Default for OrcaParams {
             time_horizon: 2.0,
             wall_time_horizon: 2.0,
             max_speed: None,
+            perturbation: 0.01,
             time_step: 0.01,
         }
     }
@@ -105,6 +113,12 @@ impl OrcaParams {
         if let Some(v) = self.max_speed {
             require("max_speed", v, v > 0.0, "a number > 0 or null")?;
         }
+        require(
+            "perturbation",
+            self.perturbation,
+            self.perturbation.abs() < std::f64::consts::FRAC_PI_2,
+            "an angle of magnitude < π/2",
+        )?;
         require(
             "time_step",
             self.time_step,
@@ -167,6 +181,8 @@ pub struct Orca<const D: usize> {
     domain: Option<Domain<D>>,
     radius: f64,
     max_input: Option<f64>,
+    /// `(sin δ, cos δ)`, by `libm` so that they are the same on every platform.
+    turn: (f64, f64),
 }
 
 impl<const D: usize> Orca<D> {
@@ -186,12 +202,18 @@ impl<const D: usize> Orca<D> {
             domain: env.domain.map(|(d, _)| d),
             radius: env.agent_radius,
             max_input: env.max_input,
+            turn: (
+                libm::sin(params.perturbation),
+                libm::cos(params.perturbation),
+            ),
         })
     }
 
-    /// The preferred velocity `v_pref` at `P` (capped at `max_speed`).
+    /// The preferred velocity `v_pref` at `P` (turned by `δ`, capped at `max_speed`).
     pub fn preferred_velocity(&self, p: &Vector2<f64>) -> Vector2<f64> {
-        let v = -(p - self.goal) * self.params.k_f;
+        let (sin, cos) = self.turn;
+        let d = (self.goal - p) * self.params.k_f;
+        let v = Vector2::new(cos * d.x - sin * d.y, sin * d.x + cos * d.y);
         match self.params.max_speed {
             Some(m) if v.norm() > m => v * (m / v.norm()),
             _ => v,
