@@ -162,10 +162,13 @@ fn orca_deviates_from_a_preferred_velocity_that_hits_the_disc() {
     let preferred = orca.preferred_velocity(&p);
     assert!(closest_approach(p, preferred, c, Vector2::zeros(), 2.0) < 0.25);
     let (chosen, _) = orca.orca_velocity(0.0, &p, &Vector2::zeros());
-    // The nearest admissible velocity grazes the disc at the horizon: outside, on the boundary.
+    // ORCA's half-plane at rest is bounded by the tangent to the cut-off circle (centre c/τ,
+    // radius 0.25/τ) nearest the origin, v_x ≤ (1 − 0.25)/2; the nearest admissible velocity
+    // lies on it, just outside the velocity obstacle.
+    assert!((chosen.x - 0.375).abs() < 1e-6, "{chosen:?}");
     let d = closest_approach(p, chosen, c, Vector2::zeros(), 2.0);
     assert!(
-        (d - 0.25).abs() < 1e-5,
+        (0.25 - 1e-6..0.26).contains(&d),
         "closest approach {d}, v = {chosen:?}"
     );
     assert!((chosen - preferred).norm() > 1.0, "{chosen:?}");

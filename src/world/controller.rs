@@ -8,7 +8,9 @@
 //!
 //! Kinds: `cavf` (no parameters here: the CAVF takes the `field` and `control` sections),
 //! `nominal` (`kp`, `kv`), `modulation` (`rho`, `k_f`, `tracking_gain`, `tail_effect`,
-//! `time_step`), `cbf` (`kp`, `kv`, `alpha`, `horizon`, `slack_penalty`), `apf` (`kp`, `kv`, `eta_scale`, `rho0`, `a_max`, `max_force`).
+//! `time_step`), `cbf` (`kp`, `kv`, `alpha`, `horizon`, `slack_penalty`), `apf` (`kp`, `kv`, `eta_scale`, `rho0`, `a_max`, `max_force`),
+//! `orca` (`k_f`, `k_v`, `time_horizon`, `wall_time_horizon`, `max_speed`, `perturbation`,
+//! `time_step`; 2D only).
 //! Every parameter is optional, with the default of `docs/controllers.md`; unknown keys are
 //! errors. The section is [`ControllerParams`], the registry's serde-tagged type
 //! (`src/controllers/params.rs`).
