@@ -35,6 +35,10 @@ pub struct ControllerRow {
     /// This controller against the reference (the CAVF) on the seeds both ran; null for the
     /// reference itself or without one.
     pub paired: Option<Paired>,
+    /// For a tuned row (`KIND-tuned`, from `cavf tune`): it against the row `KIND` (the
+    /// defaults) on the seeds both ran; null otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paired_default: Option<Paired>,
     /// Its result per world, sorted by seed.
     pub results: Vec<WorldResult>,
 }
@@ -54,6 +58,9 @@ pub struct Paired {
 
 /// The name of the controller every other is paired against.
 pub const REFERENCE: &str = "cavf";
+
+/// The suffix of a tuned row's name (`cbf-tuned`), paired against the row without it.
+pub const TUNED_SUFFIX: &str = "-tuned";
 
 fn collided(r: &WorldResult) -> bool {
     r.failures.contains(&FailureKind::Collision)
@@ -107,6 +114,7 @@ impl Comparison {
                     stall: Rate::new(count(TimeoutKind::Stall), n),
                     slow: Rate::new(count(TimeoutKind::Slow), n),
                     paired: None,
+                    paired_default: None,
                     controller,
                     results,
                 })
@@ -117,6 +125,17 @@ impl Comparison {
             for (i, row) in controllers.iter_mut().enumerate() {
                 if i != k {
                     row.paired = Some(paired(&row.results, &reference, REFERENCE));
+                }
+            }
+        }
+        let defaults: Vec<(String, Vec<WorldResult>)> = controllers
+            .iter()
+            .map(|r| (r.controller.clone(), r.results.clone()))
+            .collect();
+        for row in &mut controllers {
+            if let Some(base) = row.controller.strip_suffix(TUNED_SUFFIX) {
+                if let Some((_, reference)) = defaults.iter().find(|(n, _)| n == base) {
+                    row.paired_default = Some(paired(&row.results, reference, base));
                 }
             }
         }
@@ -186,20 +205,26 @@ impl Comparison {
             let _ = writeln!(md, "|---|---:|---|---:|---:|---|---:|---:|");
             for row in &self.controllers {
                 if let Some(p) = &row.paired {
-                    let _ = writeln!(
-                        md,
-                        "| {} | {} | {} | {} / {} | {} | {} | {} / {} | {} |",
-                        row.controller,
-                        p.success.table.n(),
-                        difference(&p.success),
-                        p.success.table.first_only,
-                        p.success.table.second_only,
-                        p_value(p.success.p_value),
-                        difference(&p.collision),
-                        p.collision.table.first_only,
-                        p.collision.table.second_only,
-                        p_value(p.collision.p_value),
-                    );
+                    paired_line(&mut md, &row.controller, p);
+                }
+            }
+        }
+        if self.controllers.iter().any(|r| r.paired_default.is_some()) {
+            let _ = writeln!(
+                md,
+                "\n## Tuned against default (same seeds)\n\nDifference of the rates (the tuned \
+                 parameters' minus the defaults') in percentage points, with Newcombe's paired \
+                 95 % interval, the discordant pairs (only tuned / only default) and McNemar's \
+                 exact p-value.\n"
+            );
+            let _ = writeln!(
+                md,
+                "| controller | pairs | success difference | discordant | p | collision difference | discordant | p |"
+            );
+            let _ = writeln!(md, "|---|---:|---|---:|---:|---|---:|---:|");
+            for row in &self.controllers {
+                if let Some(p) = &row.paired_default {
+                    paired_line(&mut md, &row.controller, p);
                 }
             }
         }
@@ -239,6 +264,23 @@ impl Comparison {
         write_bytes_atomically(&dir.join(COMPARE_MD), self.to_markdown().as_bytes())?;
         Ok(())
     }
+}
+
+fn paired_line(md: &mut String, name: &str, p: &Paired) {
+    let _ = writeln!(
+        md,
+        "| {} | {} | {} | {} / {} | {} | {} | {} / {} | {} |",
+        name,
+        p.success.table.n(),
+        difference(&p.success),
+        p.success.table.first_only,
+        p.success.table.second_only,
+        p_value(p.success.p_value),
+        difference(&p.collision),
+        p.collision.table.first_only,
+        p.collision.table.second_only,
+        p_value(p.collision.p_value),
+    );
 }
 
 /// `97.15 % [96.81, 97.46] (9715)`: the rate and its interval in percent, and the count.

@@ -19,6 +19,7 @@
 //! - [`compare`](mod@compare), [`compare_figure`]: controllers compared on the same worlds
 //!   (`cavf compare`).
 //! - [`crowd`](mod@crowd): the `crowd` knobs of the crowd family and the sections they draw.
+//! - [`tune`](mod@tune): a baseline's parameters tuned on a seed range (`cavf tune`).
 //! - [`error`]: the campaign errors, [`CampaignError`].
 
 pub mod compare;
@@ -40,6 +41,7 @@ pub mod shard;
 pub mod spec;
 pub mod sphere;
 pub mod summary;
+pub mod tune;
 pub mod uniforms;
 pub mod waypoints;
 

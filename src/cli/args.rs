@@ -86,6 +86,13 @@ pub enum Command {
         after_help = "Example:\n  cavf shrink f/best-cmaes.json --out s && cavf run s/shrunk.json\n\nExit codes: 0 shrunk; 2 bad input, or a world without a certified contact (nothing written)."
     )]
     Shrink(super::shrink_cmd::ShrinkArgs),
+    /// Tune a baseline's documented parameters with CMA-ES on a seed range of a campaign spec
+    /// (success first, then effort); write controller.json and tune.json
+    /// (docs/comparison.md, "Tuned baselines").
+    #[command(
+        after_help = "Examples:\n  cavf tune 2d --controller cbf --trials 100 --count 50 --out t-cbf\n  cavf compare --spec 2d --count 2000 --controllers cavf,cbf --tuned t-cbf --out cmp\n\nExit codes: 0 tuned; 2 bad input (nothing written)."
+    )]
+    Tune(super::tune_cmd::TuneArgs),
     /// List the built-in worlds.
     #[command(after_help = "Example:\n  cavf worlds")]
     Worlds,

@@ -21,7 +21,8 @@ use crate::campaign::{
     CampaignSpec, RESULTS_FILE, Shard, WorldResult, load_spec, merge_dirs, read_results,
     run_campaign, seed_range, write_results, write_summary_files,
 };
-use crate::controllers::ControllerKind;
+use crate::campaign::tune::TUNE_JSON;
+use crate::controllers::{ControllerKind, ControllerParams};
 use crate::output::Report;
 use crate::run::{BackendKind, FileRun, RunOptions, run_world_file};
 use crate::world::{
@@ -40,6 +41,11 @@ pub struct CompareArgs {
         default_value = "cavf,modulation,cbf,apf,nominal"
     )]
     pub controllers: Vec<Entry>,
+    /// A `cavf tune` output directory (repeatable): its tuned `controller` section runs as the
+    /// row `KIND-tuned`, with --spec only, on seeds disjoint from its tuning range (an
+    /// overlapping range is refused).
+    #[arg(long, value_name = "DIR")]
+    pub tuned: Vec<PathBuf>,
     /// World files or built-in names (default, without --spec: every built-in world).
     pub worlds: Vec<String>,
     /// A campaign spec (JSON file), or `2d` / `3d` for the built-in default specs.
@@ -102,30 +108,36 @@ pub struct CompareMergeArgs {
     pub out: PathBuf,
 }
 
-/// One compared controller: a kind with its defaults, and for the CAVF whether `ḣ` includes
-/// `∂h/∂t`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// One compared controller: a kind with its parameters (its defaults, or a tuned section),
+/// and for the CAVF whether `ḣ` includes `∂h/∂t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Entry {
     /// The kind.
     pub kind: ControllerKind,
     /// The CAVF with `control.time_derivative` on (`cavf-dhdt`).
     pub time_derivative: bool,
+    /// The `controller` section run.
+    pub params: ControllerParams,
+    /// Whether `params` come from `cavf tune` (the row `KIND-tuned`).
+    pub tuned: bool,
 }
 
 impl Entry {
-    /// The name in tables and of its directory (`cavf`, `cavf-dhdt`, `cbf`, ...).
-    pub fn name(&self) -> &'static str {
+    /// The name in tables and of its directory (`cavf`, `cavf-dhdt`, `cbf`, `cbf-tuned`, ...).
+    pub fn name(&self) -> String {
         if self.time_derivative {
-            "cavf-dhdt"
+            "cavf-dhdt".to_string()
+        } else if self.tuned {
+            format!("{}-tuned", self.kind.name())
         } else {
-            self.kind.name()
+            self.kind.name().to_string()
         }
     }
 }
 
 impl std::fmt::Display for Entry {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.write_str(&self.name())
     }
 }
 
@@ -135,11 +147,15 @@ pub fn parse_entry(name: &str) -> Result<Entry, String> {
         return Ok(Entry {
             kind: ControllerKind::Cavf,
             time_derivative: true,
+            params: ControllerKind::Cavf.defaults(),
+            tuned: false,
         });
     }
     parse_controller(name).map(|kind| Entry {
         kind,
         time_derivative: false,
+        params: kind.defaults(),
+        tuned: false,
     })
 }
 
@@ -184,7 +200,7 @@ fn run_one(
     let mut file = file.clone();
     file.time.duration *= horizon;
     let how = FileRun {
-        controller: Some(entry.kind.defaults()),
+        controller: Some(entry.params),
         time_derivative: entry.time_derivative,
         options: RunOptions {
             backend,
@@ -196,6 +212,50 @@ fn run_one(
     run_world_file(&file, &how)
 }
 
+/// The compared entries: `--controllers`, then one `KIND-tuned` per `--tuned DIR`, each read
+/// and checked (with --spec only; its tuning range disjoint from the test seeds when the
+/// specs are the same) before anything runs.
+fn entries(args: &CompareArgs) -> Result<Vec<Entry>, CliError> {
+    let mut entries = args.controllers.clone();
+    if args.tuned.is_empty() {
+        return Ok(entries);
+    }
+    let Some(spec) = &args.spec else {
+        return Err(CliError::input(
+            "--tuned: give --spec (and --seed/--count): tuned parameters are tested on a seed range",
+        ));
+    };
+    let spec = super::tune_cmd::spec_of(spec)?;
+    for dir in &args.tuned {
+        let tuning = super::tune_cmd::read_tuning(dir)?;
+        let kind = ControllerKind::parse(&tuning.controller).ok_or_else(|| {
+            CliError::input(format!(
+                "{}: unknown controller {:?}",
+                dir.join(TUNE_JSON).display(),
+                tuning.controller
+            ))
+        })?;
+        if tuning.spec == spec && tuning.overlaps(args.seed, args.count) {
+            return Err(CliError::input(format!(
+                "--tuned {}: the test seeds {} .. {} overlap the tuning seeds {} .. {} of the same spec; \
+                 choose a disjoint --seed/--count",
+                dir.display(),
+                args.seed,
+                args.seed.saturating_add(args.count),
+                tuning.first_seed,
+                tuning.first_seed.saturating_add(tuning.count)
+            )));
+        }
+        entries.push(Entry {
+            kind,
+            time_derivative: false,
+            params: tuning.best_trial().controller,
+            tuned: true,
+        });
+    }
+    Ok(entries)
+}
+
 /// `cavf compare`: exit 0 when the comparison ran (whatever the rates), 2 on bad input.
 pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
     if args.controllers.is_empty() {
@@ -203,14 +263,15 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
             "--controllers: give at least one controller",
         ));
     }
+    let entries = entries(args)?;
     let mut seen = Vec::new();
-    for k in &args.controllers {
-        if seen.contains(k) {
+    for k in &entries {
+        if seen.contains(&k.name()) {
             return Err(CliError::input(format!(
-                "--controllers: {k} is listed twice"
+                "--controllers/--tuned: {k} is listed twice"
             )));
         }
-        seen.push(*k);
+        seen.push(k.name());
     }
     let shard = match &args.shard {
         Some(s) => Shard::parse(s).map_err(bad)?,
@@ -218,7 +279,7 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
     };
     let backend = args.backend;
     let load = args.load.options();
-    let mut rows = Vec::with_capacity(args.controllers.len());
+    let mut rows = Vec::with_capacity(entries.len());
     let source = if let Some(spec) = &args.spec {
         let spec = match spec.as_str() {
             "2d" => CampaignSpec::default_for(2),
@@ -229,7 +290,7 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
             Some(_) => shard.seeds(args.seed, args.count).map_err(bad)?,
             None => seed_range(args.seed, args.count).map_err(bad)?,
         };
-        for &kind in &args.controllers {
+        for &kind in &entries {
             let dir = args.out.join(kind.name());
             eprintln!("{kind}: {} worlds", seeds.len());
             run_campaign(&spec, &seeds, &dir, args.jobs, true, |file: &WorldFile| {
@@ -249,7 +310,7 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
                 .into_iter()
                 .filter(|r| seeds.binary_search(&r.seed).is_ok())
                 .collect();
-            rows.push((kind.name().to_string(), ours));
+            rows.push((kind.name(), ours));
         }
         "campaign"
     } else {
@@ -274,7 +335,7 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
             .num_threads(args.jobs)
             .build()
             .map_err(bad)?;
-        for &kind in &args.controllers {
+        for &kind in &entries {
             let results: Vec<WorldResult> = pool.install(|| {
                 files
                     .par_iter()
@@ -299,7 +360,7 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
             std::fs::create_dir_all(&dir).map_err(|e| bad(format!("{}: {e}", dir.display())))?;
             write_results(&dir.join(RESULTS_FILE), &results).map_err(bad)?;
             write_summary_files(&dir, &results).map_err(bad)?;
-            rows.push((kind.name().to_string(), results));
+            rows.push((kind.name(), results));
         }
         "worlds"
     };

@@ -23,6 +23,7 @@ pub mod shrink_cmd;
 pub mod space_cmd;
 pub mod summary;
 pub mod track_cmd;
+pub mod tune_cmd;
 pub mod validate_cmd;
 pub mod variant;
 pub mod worlds_cmd;
@@ -98,5 +99,6 @@ pub fn main_with(cli: Cli) -> Result<i32, CliError> {
         Command::Worlds => worlds_cmd::list(),
         Command::Show { name } => worlds_cmd::show(&name),
         Command::Track(a) => track_cmd::track(&a),
+        Command::Tune(a) => tune_cmd::tune_cmd(&a),
     }
 }

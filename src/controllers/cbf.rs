@@ -56,6 +56,28 @@
 //! demands and diverged in crowds, hence not the default. Either way the step is reported in
 //! the diagnostic `relaxed` (1), with the largest slack in `slack` (m/s², 0 for the backup).
 //!
+//! Why the exact program is infeasible in crowds (measured on the crowd family's tuning seeds
+//! 100000–100199, `examples/baseline_steps`; docs/controllers.md): without an input bound a
+//! single affine constraint is always feasible, so every infeasible step is a conflict of
+//! several. By Helly's theorem in the plane, a minimal infeasible subset has at most 3
+//! constraints; in every infeasible step examined it had exactly 3, whose normals positively
+//! span the plane: the agent chased by a pedestrian against one or two walls (70 %), or
+//! between pedestrians (30 %), mostly outside the second-order safe set already (`ψ1 < 0`:
+//! the pedestrian, who ignores the agent, closes faster than `α h`). In a third of them one
+//! constraint demands more than 100 m/s²: a pedestrian whose heading flips at a turn (its
+//! angular velocity, the difference of headings over one track step, reaches hundreds of
+//! rad/s) makes the level sets of `‖z‖² − 1`, which rotate with it, sweep at hundreds of m/s
+//! metres away. Larger `α` (the constraints bind later) lowers the infeasible fraction but
+//! not below 1 %: 15.4 % of steps at `α = 2`, 3.8 % at `α = 16` (horizon 0.5).
+//!
+//! Composition (`compose: κ`, Molnar & Ames 2023, "Composing control barrier functions for
+//! complex safety specifications", IEEE L-CSS 7; Breeden & Panagou 2023, "Compositions of
+//! multiple control barrier functions under input constraints", ACC): every barrier (walls
+//! included) enters as one smooth minimum ([`compose`]), a single constraint that is feasible
+//! whenever its gradient is not zero. It removes the infeasibility, but the large demands of
+//! the flipping pedestrians then act instead of being refused: the agent left the domain by up
+//! to 223 m in 40 crowd worlds, so it is not the default.
+//!
 //! Defaults: the nominal law's `kp = 4 s⁻²`, `kv = 4 s⁻¹` ([`super::nominal`]), and
 //! `α = 2 s⁻¹` (both roots of `λ² + 2αλ + α²` at `−ωn`, the nominal law's own bandwidth).
 //!
@@ -83,6 +105,47 @@ pub const TIME_HORIZON: f64 = 1.0;
 /// The default horizon, in influence distances (module docs).
 pub const DEFAULT_HORIZON: f64 = 1.0;
 
+/// The smooth minimum of `constraints` with sharpness `kappa` as one second-order barrier
+/// (module docs, "Composition"): `h_c = −(1/κ) ln Σ_k e^{−κ h_k} ≤ min_k h_k`, weights
+/// `w_k = e^{−κ h_k}/Σ_j e^{−κ h_j}`, `ḣ_c = Σ w_k ḣ_k`,
+/// `ḧ_c = Σ w_k ḧ_k − κ (Σ w_k ḣ_k² − ḣ_c²)`, so `A_c = Σ w_k A_k` and
+/// `b_c = Σ w_k b_k − κ (Σ w_k ḣ_k² − ḣ_c²)` with `b_k = −β_k − 2α ḣ_k − α² h_k`.
+/// `None` without constraints.
+pub fn compose<const D: usize>(
+    constraints: &[BarrierConstraint<D>],
+    kappa: f64,
+    alpha: f64,
+) -> Option<BarrierConstraint<D>> {
+    let h_min = constraints.iter().map(|c| c.h).fold(f64::INFINITY, f64::min);
+    if !h_min.is_finite() {
+        return None;
+    }
+    // Shifted by the smallest barrier, so that the exponentials cannot overflow.
+    let e: Vec<f64> = constraints
+        .iter()
+        .map(|c| (-kappa * (c.h - h_min)).exp())
+        .collect();
+    let total: f64 = e.iter().sum();
+    let mut a = SVector::<f64, D>::zeros();
+    let (mut h_dot, mut h_dot2, mut b) = (0.0, 0.0, 0.0);
+    for (c, e) in constraints.iter().zip(&e) {
+        let w = e / total;
+        let b_k = -c.beta - 2.0 * alpha * c.h_dot - alpha * alpha * c.h;
+        a += c.a * w;
+        h_dot += w * c.h_dot;
+        h_dot2 += w * c.h_dot * c.h_dot;
+        b += w * b_k;
+    }
+    let h = h_min - total.ln() / kappa;
+    let b = b - kappa * (h_dot2 - h_dot * h_dot).max(0.0);
+    Some(BarrierConstraint {
+        a,
+        beta: -b - 2.0 * alpha * h_dot - alpha * alpha * h,
+        h,
+        h_dot,
+    })
+}
+
 /// Parameters of the filter (module docs).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -100,6 +163,9 @@ pub struct CbfParams {
     /// The penalty `p > 0` of the slacks of the relaxed program, solved only when the exact
     /// one is infeasible; `None`: the braking backup then (module docs).
     pub slack_penalty: Option<f64>,
+    /// The sharpness `κ > 0` of the smooth minimum that composes every barrier into one
+    /// (module docs, "Composition"); `None`: one constraint per barrier.
+    pub compose: Option<f64>,
 }
 
 impl Default for CbfParams {
@@ -111,6 +177,7 @@ impl Default for CbfParams {
             alpha: 2.0,
             horizon: Some(DEFAULT_HORIZON),
             slack_penalty: None,
+            compose: None,
         }
     }
 }
@@ -125,6 +192,9 @@ impl CbfParams {
         }
         if let Some(p) = self.slack_penalty {
             require("slack_penalty", p, p > 0.0, "a number > 0 or null")?;
+        }
+        if let Some(k) = self.compose {
+            require("compose", k, k > 0.0, "a number > 0 or null")?;
         }
         Ok(())
     }
@@ -632,6 +702,15 @@ impl<const D: usize> Cbf<D> {
                 what: "nominal input",
                 t,
             });
+        }
+        if let Some(kappa) = self.params.compose {
+            if let Some(c) = compose(&self.constraints, kappa, self.params.alpha) {
+                if !(c.beta.is_finite() && finite(&c.a) && c.h.is_finite()) {
+                    return Err(CbfError::NonFinite { what: "barrier", t });
+                }
+                self.constraints.clear();
+                self.constraints.push(c);
+            }
         }
         let violated: Vec<usize> = (0..self.constraints.len())
             .filter(|&i| !satisfies(&self.constraints[i], &u_nom))
