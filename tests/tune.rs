@@ -61,7 +61,10 @@ fn tuning_is_deterministic_keeps_the_incumbent_and_reports_what_a_rerun_gives() 
     assert_ne!(a.trials[1].controller, a.trials[2].controller);
     // A re-evaluation of the best section gives the reported score.
     let (worlds, successes, effort) = score(&evaluate(&spec, &seeds, &best.controller));
-    assert_eq!((worlds, successes, effort), (best.worlds, best.successes, best.mean_effort));
+    assert_eq!(
+        (worlds, successes, effort),
+        (best.worlds, best.successes, best.mean_effort)
+    );
     let again = objective(worlds, successes, effort, a.trials[0].mean_effort);
     assert_eq!(again.to_bits(), best.objective.to_bits());
 }
@@ -77,10 +80,46 @@ fn the_command_line_tunes_then_compare_tests_on_disjoint_seeds() {
     let d = dir.to_str().unwrap();
     // Bad input: exit 2, nothing written.
     for args in [
-        vec!["tune", "2d", "--controller", "cbf", "--trials", "0", "--out", d],
-        vec!["tune", "2d", "--controller", "nope", "--trials", "2", "--out", d],
-        vec!["tune", "2d", "--controller", "cavf", "--trials", "2", "--out", d],
-        vec!["tune", "2d", "--controller", "cbf", "--count", "0", "--out", d],
+        vec![
+            "tune",
+            "2d",
+            "--controller",
+            "cbf",
+            "--trials",
+            "0",
+            "--out",
+            d,
+        ],
+        vec![
+            "tune",
+            "2d",
+            "--controller",
+            "nope",
+            "--trials",
+            "2",
+            "--out",
+            d,
+        ],
+        vec![
+            "tune",
+            "2d",
+            "--controller",
+            "cavf",
+            "--trials",
+            "2",
+            "--out",
+            d,
+        ],
+        vec![
+            "tune",
+            "2d",
+            "--controller",
+            "cbf",
+            "--count",
+            "0",
+            "--out",
+            d,
+        ],
         vec!["tune", "missing.json", "--controller", "cbf", "--out", d],
     ] {
         let o = cavf(&args);
@@ -89,9 +128,23 @@ fn the_command_line_tunes_then_compare_tests_on_disjoint_seeds() {
         assert!(!exists(&dir), "{args:?} wrote {d}");
     }
     let o = cavf(&[
-        "tune", "2d", "--controller", "apf", "--trials", "3", "--count", "3", "--out", d,
+        "tune",
+        "2d",
+        "--controller",
+        "apf",
+        "--trials",
+        "3",
+        "--count",
+        "3",
+        "--out",
+        d,
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let section: ControllerParams =
         serde_json::from_str(&std::fs::read_to_string(dir.join("controller.json")).unwrap())
             .unwrap();
@@ -105,7 +158,21 @@ fn the_command_line_tunes_then_compare_tests_on_disjoint_seeds() {
     let c = out.to_str().unwrap();
     // Overlapping test and tuning seeds of the same spec, or no spec: refused.
     for args in [
-        vec!["compare", "--spec", "2d", "--seed", "999999", "--count", "2", "--controllers", "apf", "--tuned", d, "--out", c],
+        vec![
+            "compare",
+            "--spec",
+            "2d",
+            "--seed",
+            "999999",
+            "--count",
+            "2",
+            "--controllers",
+            "apf",
+            "--tuned",
+            d,
+            "--out",
+            c,
+        ],
         vec!["compare", "--controllers", "apf", "--tuned", d, "--out", c],
     ] {
         let o = cavf(&args);
@@ -114,10 +181,26 @@ fn the_command_line_tunes_then_compare_tests_on_disjoint_seeds() {
         assert!(!exists(&out));
     }
     let o = cavf(&[
-        "compare", "--spec", "2d", "--seed", "0", "--count", "2", "--controllers", "apf",
-        "--tuned", d, "--out", c,
+        "compare",
+        "--spec",
+        "2d",
+        "--seed",
+        "0",
+        "--count",
+        "2",
+        "--controllers",
+        "apf",
+        "--tuned",
+        d,
+        "--out",
+        c,
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let cmp: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     let names: Vec<&str> = cmp["controllers"]

@@ -172,7 +172,9 @@ pub fn score(results: &[WorldResult]) -> (u64, u64, Option<f64>) {
 
 /// `J` of a score against the defaults' mean effort `reference` (module docs).
 pub fn objective(worlds: u64, successes: u64, effort: Option<f64>, reference: Option<f64>) -> f64 {
-    let e0 = reference.filter(|e| e.is_finite() && *e > 0.0).unwrap_or(1.0);
+    let e0 = reference
+        .filter(|e| e.is_finite() && *e > 0.0)
+        .unwrap_or(1.0);
     let term = match effort {
         Some(e) if e.is_finite() && e >= 0.0 => e / (e + e0),
         _ => 1.0 - f64::EPSILON,
@@ -305,7 +307,12 @@ where
         es.tell(&points[..values.len()], &values);
     }
     let best = (0..trials.len())
-        .min_by(|&a, &b| trials[a].objective.total_cmp(&trials[b].objective).then(a.cmp(&b)))
+        .min_by(|&a, &b| {
+            trials[a]
+                .objective
+                .total_cmp(&trials[b].objective)
+                .then(a.cmp(&b))
+        })
         .unwrap_or(0);
     Ok(Tuning {
         controller: kind.name().to_string(),

@@ -17,11 +17,11 @@ use super::CliError;
 use super::args::{LoadArgs, parse_controller, parse_wall_time};
 use crate::campaign::compare::{COMPARE_JSON, Comparison};
 use crate::campaign::compare_figure::{plot_clearances, plot_rates};
+use crate::campaign::tune::TUNE_JSON;
 use crate::campaign::{
     CampaignSpec, RESULTS_FILE, Shard, WorldResult, load_spec, merge_dirs, read_results,
     run_campaign, seed_range, write_results, write_summary_files,
 };
-use crate::campaign::tune::TUNE_JSON;
 use crate::controllers::{ControllerKind, ControllerParams};
 use crate::output::Report;
 use crate::run::{BackendKind, FileRun, RunOptions, run_world_file};

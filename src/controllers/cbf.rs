@@ -61,8 +61,8 @@
 //! single affine constraint is always feasible, so every infeasible step is a conflict of
 //! several. By Helly's theorem in the plane, a minimal infeasible subset has at most 3
 //! constraints; in every infeasible step examined it had exactly 3, whose normals positively
-//! span the plane: the agent chased by a pedestrian against one or two walls (70 %), or
-//! between pedestrians (30 %), mostly outside the second-order safe set already (`ψ1 < 0`:
+//! span the plane: the agent chased by a pedestrian against one or two walls (75 %), or
+//! between pedestrians (25 %), mostly outside the second-order safe set already (`ψ1 < 0`:
 //! the pedestrian, who ignores the agent, closes faster than `α h`). In a third of them one
 //! constraint demands more than 100 m/s²: a pedestrian whose heading flips at a turn (its
 //! angular velocity, the difference of headings over one track step, reaches hundreds of
@@ -116,7 +116,10 @@ pub fn compose<const D: usize>(
     kappa: f64,
     alpha: f64,
 ) -> Option<BarrierConstraint<D>> {
-    let h_min = constraints.iter().map(|c| c.h).fold(f64::INFINITY, f64::min);
+    let h_min = constraints
+        .iter()
+        .map(|c| c.h)
+        .fold(f64::INFINITY, f64::min);
     if !h_min.is_finite() {
         return None;
     }
@@ -814,5 +817,41 @@ impl super::ControllerConfig for CbfParams {
         env: Environment<D>,
     ) -> Option<Result<super::BoxedController<D>, ParameterError>> {
         Some(Cbf::new(*self, env).map(|c| Box::new(c) as super::BoxedController<D>))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    fn constraint(a: [f64; 2], beta: f64, h: f64, h_dot: f64) -> BarrierConstraint<2> {
+        BarrierConstraint {
+            a: Vector2::new(a[0], a[1]),
+            beta,
+            h,
+            h_dot,
+        }
+    }
+
+    /// One barrier composes to itself; several to a lower bound of their minimum, within
+    /// `ln(N)/κ` of it, with the gradient a convex combination of theirs.
+    #[test]
+    fn composition_is_a_smooth_lower_bound_of_the_minimum() {
+        let c = constraint([1.0, 2.0], 0.7, 0.4, -0.3);
+        let one = compose(&[c], 20.0, 2.0).unwrap();
+        assert!((one.h - c.h).abs() < 1e-12 && (one.h_dot - c.h_dot).abs() < 1e-12);
+        assert!((one.beta - c.beta).abs() < 1e-12 && (one.a - c.a).norm() < 1e-12);
+        let cs = [
+            c,
+            constraint([-1.0, 0.0], -0.2, 0.5, 0.1),
+            constraint([0.0, 1.0], 3.0, 9.0, -2.0),
+        ];
+        let kappa = 20.0;
+        let m = compose(&cs, kappa, 2.0).unwrap();
+        assert!(m.h <= 0.4 && m.h >= 0.4 - 3f64.ln() / kappa);
+        // The far barrier (h = 9) has a negligible weight.
+        assert!(m.a.y > 0.0 && m.a.x < 1.0 && m.a.x > -1.0);
+        assert!(compose::<2>(&[], kappa, 2.0).is_none());
     }
 }
