@@ -133,10 +133,10 @@ impl Comparison {
             .map(|r| (r.controller.clone(), r.results.clone()))
             .collect();
         for row in &mut controllers {
-            if let Some(base) = row.controller.strip_suffix(TUNED_SUFFIX) {
-                if let Some((_, reference)) = defaults.iter().find(|(n, _)| n == base) {
-                    row.paired_default = Some(paired(&row.results, reference, base));
-                }
+            if let Some(base) = row.controller.strip_suffix(TUNED_SUFFIX)
+                && let Some((_, reference)) = defaults.iter().find(|(n, _)| n == base)
+            {
+                row.paired_default = Some(paired(&row.results, reference, base));
             }
         }
         Ok(Self {

@@ -706,14 +706,14 @@ impl<const D: usize> Cbf<D> {
                 t,
             });
         }
-        if let Some(kappa) = self.params.compose {
-            if let Some(c) = compose(&self.constraints, kappa, self.params.alpha) {
-                if !(c.beta.is_finite() && finite(&c.a) && c.h.is_finite()) {
-                    return Err(CbfError::NonFinite { what: "barrier", t });
-                }
-                self.constraints.clear();
-                self.constraints.push(c);
+        if let Some(kappa) = self.params.compose
+            && let Some(c) = compose(&self.constraints, kappa, self.params.alpha)
+        {
+            if !(c.beta.is_finite() && finite(&c.a) && c.h.is_finite()) {
+                return Err(CbfError::NonFinite { what: "barrier", t });
             }
+            self.constraints.clear();
+            self.constraints.push(c);
         }
         let violated: Vec<usize> = (0..self.constraints.len())
             .filter(|&i| !satisfies(&self.constraints[i], &u_nom))
