@@ -108,6 +108,25 @@ class Result:
     control_effort: float = 0.0
     obstacles: list = field(default_factory=list)
     timing: dict = field(default_factory=dict)
+    _files: Any = field(default=None, repr=False, compare=False)
+
+    def write(self, dir: Union[str, os.PathLike]) -> None:
+        """Writes the run's files into ``dir``, exactly as ``cavf run --out DIR`` does:
+        ``world.json``, ``trajectory.csv``, ``obstacles.csv``, ``diagnostics.csv``,
+        ``report.json``, the figures and ``replay.html`` (a Python controller has no velocity
+        field: ``field.svg`` and the replay's field overlay are left out)."""
+        if self._files is None:
+            raise RuntimeError("this Result holds no run to write (unpickled, or built by hand)")
+        self._files.write(os.fspath(dir))
+
+    def __getstate__(self) -> dict:
+        # The run kept for write() stays in this process.
+        return {k: v for k, v in self.__dict__.items() if k != "_files"}
+
+    def __setstate__(self, state: dict) -> None:
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
+        object.__setattr__(self, "_files", None)
 
     @property
     def verdict(self) -> str:
@@ -165,6 +184,7 @@ def _result(d: dict) -> Result:
         control_effort=d["control_effort"],
         obstacles=d["obstacles"],
         timing=d["timing"],
+        _files=d.get("_files"),
     )
 
 
@@ -173,8 +193,10 @@ def run(
     controller: Union[None, str, Controller] = None,
     backend: str = "rapier",
     contacts: bool = False,
+    out: Union[None, str, os.PathLike] = None,
 ) -> Result:
-    """Runs ``world`` under the oracle and returns its :class:`Result`.
+    """Runs ``world`` under the oracle and returns its :class:`Result`; with ``out``, writes
+    the run's files there as ``cavf run --out`` does (:meth:`Result.write`).
 
     ``controller``: ``None`` (the world's own, the CAVF unless its file says otherwise), a
     built-in name (:data:`CONTROLLERS`), or a Python callable
@@ -186,7 +208,10 @@ def run(
     (``"rapier"``, ``"ode"``, ``"euler"``).
     ``contacts``: let Rapier resolve agent-obstacle contacts (off: the agent is a sensor).
     """
-    return _result(_cavf._run(_world(world), controller, backend, contacts))
+    result = _result(_cavf._run(_world(world), controller, backend, contacts))
+    if out is not None:
+        result.write(out)
+    return result
 
 
 class CampaignResult(NamedTuple):

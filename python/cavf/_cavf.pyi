@@ -146,6 +146,76 @@ class Session:
     ) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]: ...
     def report(self) -> str: ...
 
+class EnvCore:
+    """One environment of ``cavf.gym.CavfEnv`` (``cavf::run::batch::Env``): normalised
+    observation and action, clipping, next-episode replay for pickling."""
+
+    def __init__(
+        self,
+        world: Optional[World] = None,
+        spec: Optional[str] = None,
+        backend: str = "rapier",
+        k: int = 3,
+        action_bound: Optional[float] = None,
+        length_scale: Optional[float] = None,
+        speed_scale: Optional[float] = None,
+        goal_reward: float = 1.0,
+        collision_reward: float = -1.0,
+        certificate: bool = True,
+    ) -> None: ...
+    @property
+    def dimension(self) -> int: ...
+    @property
+    def observation_size(self) -> int: ...
+    @property
+    def ended(self) -> bool: ...
+    def config(self) -> dict[str, Any]: ...
+    def reset(self, world_seed: Optional[int] = None) -> tuple[FloatArray, dict[str, Any]]: ...
+    def step(
+        self, action: Sequence[float] | FloatArray
+    ) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]: ...
+    def inputs(self) -> FloatArray: ...
+    def replay(self, world_seed: int, inputs: FloatArray) -> FloatArray: ...
+    def report(self) -> str: ...
+
+class VectorCore:
+    """The batch of ``cavf.gym.CavfVectorEnv`` (``cavf::run::batch::Batch``): ``num_envs``
+    environments stepped in Rust on ``threads`` threads, next-step autoreset."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        world: Optional[World] = None,
+        spec: Optional[str] = None,
+        backend: str = "rapier",
+        k: int = 3,
+        action_bound: Optional[float] = None,
+        length_scale: Optional[float] = None,
+        speed_scale: Optional[float] = None,
+        goal_reward: float = 1.0,
+        collision_reward: float = -1.0,
+        certificate: bool = True,
+        threads: int = 0,
+        seed: int = 0,
+    ) -> None: ...
+    @property
+    def observation_size(self) -> int: ...
+    @property
+    def dimension(self) -> int: ...
+    @property
+    def action_bound(self) -> float: ...
+    def reset(
+        self, seeds: list[Optional[int]], world_seeds: list[Optional[int]]
+    ) -> tuple[FloatArray, dict[str, Any]]: ...
+    def step(
+        self, actions: FloatArray
+    ) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_], dict[str, Any]]: ...
+
+class RunFiles:
+    """A run kept for ``cavf.Result.write``: writes what ``cavf run --out`` writes."""
+
+    def write(self, dir: str) -> None: ...
+
 def worlds() -> list[str]: ...
 def backends() -> list[str]: ...
 def native_controller(world: World, name: Optional[str] = None) -> NativeController: ...

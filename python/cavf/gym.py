@@ -1,57 +1,93 @@
-"""A Gymnasium environment over a cavf world: ``CavfEnv(world or spec)``.
+"""Gymnasium environments over cavf worlds (``pip install './python[gym]'``).
 
-``step(u)`` advances one step of the world (Rapier by default) with the acceleration ``u``
-held over the step, under the oracle: the new state is checked at the sample and the whole
-step interval is certified in continuous time. Needs ``gymnasium`` (``pip install
-./python[gym]``).
+- :class:`CavfEnv` — one world (or a campaign spec drawing a world at each reset) as a
+  :class:`gymnasium.Env`; registered as ``"cavf/Navigate-v0"`` on import of this module
+  (``gymnasium.make("cavf/Navigate-v0", source="moving_ellipse")``, or without importing it
+  first: ``gymnasium.make("cavf.gym:cavf/Navigate-v0")``).
+- :class:`CavfVectorEnv` — ``num_envs`` environments stepped together in Rust across threads
+  (a :class:`gymnasium.vector.VectorEnv`, next-step autoreset, NumPy in and out);
+  ``gymnasium.make_vec("cavf/Navigate-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+
+Both step a world (Rapier by default) with the acceleration held over the step, under the
+oracle: the new state is checked at the sample and, with ``certificate=True`` (the default),
+the whole step interval is certified in continuous time.
+
+**Action** ``a ∈ [-1, 1]^D`` (float64): clipped into the box, scaled by ``action_bound``
+(default: the world's ``max_input``, else 10 m/s²) and, when the world bounds ``‖u‖`` by
+``max_input``, saturated to it; ``info["action_clipped"]`` says when the applied input differs
+from ``a · action_bound``.
+
+**Observation** (float64, in ``[-1, 1]``, every entry clipped): ``(goal − P) / L`` (D),
+``V / S`` (D), ``t / duration`` (1), then for each of the ``k`` obstacles (walls included)
+nearest to the agent: ``present`` (1; an empty slot is zeros), clearance ``/ L`` (1), the
+closest boundary point relative to the agent ``/ L`` (D), the center relative to the agent
+``/ L`` (D), the center's velocity relative to the agent's ``/ S`` (D), the semi-axes ``/ L``
+(D) and the rotation matrix (D·D). ``L`` (``length_scale``) defaults to the largest side of
+the world's bounds, else twice the start-to-goal distance; ``S`` (``speed_scale``) to
+``√(2 · action_bound · L)``. The defaults are taken from the fixed world, or from the spec's
+world of seed 0.
+
+**Reward**: the progress toward the goal over the step (m), plus ``goal_reward`` (1) at the
+goal and ``collision_reward`` (-1) at a collision. ``terminated`` at the goal, a collision (a
+penetration at the sample or a certified contact in the step) or a numerical failure;
+``truncated`` at the end of the world's duration. The full definitions: ``docs/python.md``.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from typing import Any, Optional, Union
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
 try:
     import gymnasium as gym
     from gymnasium import spaces
+    from gymnasium.vector import AutoresetMode, VectorEnv
+    from gymnasium.vector.utils import batch_space
 except ImportError as e:  # pragma: no cover - depends on the environment
     raise ImportError("cavf.gym needs gymnasium: pip install './python[gym]'") from e
 
 from . import _cavf, _spec_json, _world
 from ._cavf import World
 
-__all__ = ["CavfEnv"]
+__all__ = ["CavfEnv", "CavfVectorEnv", "ENV_ID"]
+
+#: The id of the environments in Gymnasium's registry.
+ENV_ID = "cavf/Navigate-v0"
+
+_END = {1: "goal", 2: "duration", 3: "numerical", 4: "wall_time_limit"}
+
+
+def _source(source, spec):
+    """(world, spec JSON): exactly one is set; neither given is the default 2D spec."""
+    if source is not None and spec is not None:
+        raise ValueError("give either a world (source) or a campaign spec (spec=...), not both")
+    if isinstance(source, dict):
+        source, spec = None, source
+    if source is None:
+        return None, _spec_json(spec)
+    return _world(source), None
 
 
 class CavfEnv(gym.Env):
-    """A cavf world as a Gymnasium environment.
+    """A cavf world as a Gymnasium environment (see the module documentation for the spaces,
+    the reward and the ends).
 
-    ``source``: a :class:`cavf.World` (or a built-in name or world file path): a fixed world
-    that ``reset`` restarts; or a campaign spec (a dict, or ``spec=`` a spec file path) from
-    which ``reset`` draws a world: the world seed is drawn from the environment's RNG (seeded
-    by ``reset(seed=...)``), or given as ``reset(options={"world_seed": n})``.
+    ``source``: a :class:`cavf.World` (or a built-in name or a world file path), a fixed world
+    that ``reset`` restarts; or a campaign spec (a dict, or ``spec=`` a dict or spec file path)
+    from which ``reset`` draws a world; neither: the default 2D spec. A spec's world seed is
+    drawn from the environment's ``np_random`` (seeded by ``reset(seed=...)``), or given as
+    ``reset(options={"world_seed": n})``; ``info["world_seed"]`` holds it.
 
-    Observation (float64, ``observation_space.shape == (3D + k·W,)``): the agent's position,
-    velocity and the goal (D each), then for each of the ``k`` obstacles (walls included)
-    nearest to the agent by signed distance: ``present`` (1, or 0 for an empty slot of
-    zeros), center, center velocity, semi-axes, semi-axes rates (D each), the rotation matrix
-    (D·D, row-major) and the angular velocity (1 in 2D, 3 in 3D); W = 14 in 2D, 25 in 3D.
+    ``info`` of a step: ``t``, ``clearance``, ``collision``, ``contact_intervals``,
+    ``undecided_intervals``, ``left_bounds``, ``distance_to_goal``, ``action_clipped``,
+    ``end``. :meth:`report` is the run's report so far. There is no render mode yet: the
+    episode's files (figures, replay) come from :meth:`cavf.Result.write` of a run.
 
-    Action: the acceleration ``u`` (D,), in ``[-action_bound, action_bound]`` per axis
-    (default: the ``max_input`` of the fixed world, or of the spec's world of seed 0; 10 m/s²
-    when it is unbounded). The environment applies the action
-    as given (no clipping): the action space states the range a policy should use.
-
-    Reward: the progress toward the goal over the step (m), plus ``goal_reward`` (1) on
-    reaching the goal and ``collision_reward`` (-1) at a collision. ``terminated`` on goal,
-    collision (a penetration at the sample or a certified contact in the step) or numerical
-    failure; ``truncated`` at the end of the world's duration. ``info`` carries the oracle's
-    findings for the step: ``t``, ``clearance``, ``penetrating``, ``contact_intervals``,
-    ``undecided_intervals``, ``left_bounds``, ``engine_intersection``, ``distance_to_goal``,
-    ``collision``, ``end``. :meth:`report` gives the run's report so far.
+    Pickling and :func:`copy.deepcopy` rebuild the episode from the world, its seed and the
+    inputs applied so far (the same state bit for bit) and keep ``np_random``'s state.
     """
 
     metadata = {"render_modes": []}
@@ -64,68 +100,216 @@ class CavfEnv(gym.Env):
         k: int = 3,
         backend: str = "rapier",
         action_bound: Optional[float] = None,
+        length_scale: Optional[float] = None,
+        speed_scale: Optional[float] = None,
         goal_reward: float = 1.0,
         collision_reward: float = -1.0,
+        certificate: bool = True,
         render_mode: Optional[str] = None,
     ) -> None:
         super().__init__()
-        if render_mode is not None:
-            raise ValueError("CavfEnv has no render mode")
-        self.render_mode = None
-        if (source is None) == (spec is None):
-            raise ValueError("give either a world (source) or a campaign spec (spec=...)")
-        if isinstance(source, dict):
-            spec, source = source, None
-        self._spec: Optional[str] = None if spec is None else _spec_json(spec)
-        self._fixed: Optional[World] = None if source is None else _world(source)
-        self._k = int(k)
-        self._backend = backend
-        self._rewards = (goal_reward, collision_reward)
-        probe = self._fixed if self._fixed is not None else _cavf._generate(self._spec, 0)
-        self._dimension = probe.dimension
-        if action_bound is None:
-            max_input = probe.to_dict()["agent"].get("max_input")
-            action_bound = float(max_input) if max_input else 10.0
-        self.action_bound = float(action_bound)
-        size = _cavf.Session(probe, backend, self._k).observation_size
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
-        self.action_space = spaces.Box(
-            -self.action_bound, self.action_bound, shape=(self._dimension,), dtype=np.float64
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode {render_mode!r}: expected one of {self.metadata['render_modes']} or None"
+            )
+        self.render_mode = render_mode
+        world, spec_json = _source(source, spec)
+        self._args = dict(
+            k=int(k),
+            backend=backend,
+            action_bound=action_bound,
+            length_scale=length_scale,
+            speed_scale=speed_scale,
+            goal_reward=float(goal_reward),
+            collision_reward=float(collision_reward),
+            certificate=bool(certificate),
         )
-        self.world: Optional[World] = None
-        self._session: Optional[_cavf.Session] = None
+        self._fixed: Optional[World] = world
+        self._spec: Optional[str] = spec_json
+        self._core = _cavf.EnvCore(world=world, spec=spec_json, **self._args)
+        config = self._core.config()
+        self.action_bound: float = config["action_bound"]
+        self.length_scale: float = config["length_scale"]
+        self.speed_scale: float = config["speed_scale"]
+        self._dimension = self._core.dimension
+        self.observation_space = spaces.Box(
+            -1.0, 1.0, shape=(self._core.observation_size,), dtype=np.float64
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self._dimension,), dtype=np.float64)
+        self._world_seed: Optional[int] = None
+        self._started = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         """Restarts the fixed world, or draws a world from the spec; returns
         ``(observation, info)`` (``info["world"]`` is the world's name, ``info["world_seed"]``
         its seed for a spec)."""
         super().reset(seed=seed)
-        info: dict[str, Any] = {}
-        if self._fixed is not None:
-            self.world = self._fixed
-        else:
-            options = options or {}
-            world_seed = options.get("world_seed")
+        world_seed = None
+        if self._spec is not None:
+            world_seed = (options or {}).get("world_seed")
             if world_seed is None:
                 world_seed = int(self.np_random.integers(0, 2**62))
-            self.world = _cavf._generate(self._spec, int(world_seed))
-            info["world_seed"] = int(world_seed)
-            if self.world.dimension != self._dimension:
-                raise ValueError("every world of the spec must have the same dimension")
-        info["world"] = self.world.name
-        goal_r, collision_r = self._rewards
-        self._session = _cavf.Session(self.world, self._backend, self._k, goal_r, collision_r)
-        return self._session.observation(), info
+            world_seed = int(world_seed)
+        self._world_seed = world_seed
+        self._started = True
+        return self._core.reset(world_seed)
 
     def step(self, action):
-        """One step with the acceleration ``action``: ``(observation, reward, terminated,
-        truncated, info)``."""
-        if self._session is None:
-            raise RuntimeError("call reset() before step()")
-        return self._session.step(action)
+        """One step with the action ``action`` (D numbers in ``[-1, 1]``): ``(observation,
+        reward, terminated, truncated, info)``."""
+        return self._core.step(action)
 
     def report(self) -> dict:
         """The report of the current run so far (``report.json`` as a dict)."""
-        if self._session is None:
-            raise RuntimeError("call reset() first")
-        return json.loads(self._session.report())
+        return json.loads(self._core.report())
+
+    def inputs(self) -> np.ndarray:
+        """The inputs (m/s², after clipping and saturation) applied in this episode, (n, D)."""
+        return self._core.inputs()
+
+    # Pickling and deep copy: the constructor's arguments, the RNG, and the episode (world seed
+    # and inputs), replayed on unpickling.
+    def __getstate__(self) -> dict:
+        episode = None
+        if self._started:
+            episode = (self._world_seed, self._core.inputs())
+        return {
+            "source": self._fixed,
+            "spec": None if self._spec is None else json.loads(self._spec),
+            "args": self._args,
+            "render_mode": self.render_mode,
+            "np_random": self._np_random,
+            "np_random_seed": getattr(self, "_np_random_seed", None),
+            "episode": episode,
+        }
+
+    def __setstate__(self, state: dict) -> None:
+        CavfEnv.__init__(
+            self,
+            state["source"],
+            spec=state["spec"],
+            render_mode=state["render_mode"],
+            **state["args"],
+        )
+        self._np_random = state["np_random"]
+        self._np_random_seed = state["np_random_seed"]
+        if state["episode"] is not None:
+            world_seed, inputs = state["episode"]
+            self._core.replay(0 if world_seed is None else world_seed, np.asarray(inputs, dtype=np.float64).reshape(-1, self._dimension))
+            self._world_seed = world_seed
+            self._started = True
+
+
+class CavfVectorEnv(VectorEnv):
+    """``num_envs`` cavf environments stepped together in Rust (a
+    :class:`gymnasium.vector.VectorEnv`): each ``step`` is one call into Rust that steps every
+    world on ``threads`` threads (0: one per core), with NumPy arrays in and out and no Python
+    per environment. Spaces, reward and ends are :class:`CavfEnv`'s.
+
+    Autoreset is Gymnasium's next-step mode (``metadata["autoreset_mode"]``): the step after an
+    environment terminates or truncates resets it (its action is ignored, its reward is 0,
+    ``info["autoreset"]`` marks it). ``reset(seed=s)`` seeds environment ``i`` with ``s + i``
+    (a list gives one seed each); a spec's world seeds are then drawn in Rust from each
+    environment's generator, or given as ``options={"world_seeds": [...]}``.
+
+    ``info`` holds one array per key (with Gymnasium's ``_key`` masks, all true): ``t``,
+    ``clearance``, ``collision``, ``contact_intervals``, ``undecided_intervals``,
+    ``left_bounds``, ``distance_to_goal``, ``action_clipped``, ``autoreset``, ``end`` (0 not
+    ended, 1 goal, 2 duration, 3 numerical failure, 4 wall-time limit) and ``world_seed``.
+    ``certificate=False`` skips the continuous-time certificate of the step intervals (the
+    samples are still checked).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        source: Union[World, str, os.PathLike, dict, None] = None,
+        *,
+        spec: Union[dict, str, os.PathLike, None] = None,
+        k: int = 3,
+        backend: str = "rapier",
+        action_bound: Optional[float] = None,
+        length_scale: Optional[float] = None,
+        speed_scale: Optional[float] = None,
+        goal_reward: float = 1.0,
+        collision_reward: float = -1.0,
+        certificate: bool = True,
+        threads: int = 0,
+        render_mode: Optional[str] = None,
+    ) -> None:
+        if render_mode is not None:
+            raise ValueError("CavfVectorEnv has no render mode")
+        self.render_mode = None
+        world, spec_json = _source(source, spec)
+        self.num_envs = int(num_envs)
+        if self.num_envs < 1:
+            raise ValueError(f"num_envs must be ≥ 1, got {num_envs}")
+        self._core = _cavf.VectorCore(
+            self.num_envs,
+            world=world,
+            spec=spec_json,
+            backend=backend,
+            k=int(k),
+            action_bound=action_bound,
+            length_scale=length_scale,
+            speed_scale=speed_scale,
+            goal_reward=float(goal_reward),
+            collision_reward=float(collision_reward),
+            certificate=bool(certificate),
+            threads=int(threads),
+        )
+        self._dimension = self._core.dimension
+        self.action_bound: float = self._core.action_bound
+        self.single_observation_space = spaces.Box(
+            -1.0, 1.0, shape=(self._core.observation_size,), dtype=np.float64
+        )
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self._dimension,), dtype=np.float64)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._mask = np.ones(self.num_envs, dtype=bool)
+        self._mask.flags.writeable = False
+
+    def _masked(self, info: dict) -> dict:
+        for key in list(info):
+            info["_" + key] = self._mask
+        return info
+
+    def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None):
+        """Resets every environment: ``(observations, infos)``."""
+        n = self.num_envs
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+        if seed is None:
+            seeds = [int(s) for s in self.np_random.integers(0, 2**63, size=n)]
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"expected {n} seeds, got {len(seeds)}")
+            drawn = self.np_random.integers(0, 2**63, size=n)
+            seeds = [int(drawn[i]) if s is None else int(s) for i, s in enumerate(seeds)]
+        world_seeds = (options or {}).get("world_seeds", [None] * n)
+        if len(world_seeds) != n:
+            raise ValueError(f"expected {n} world seeds, got {len(world_seeds)}")
+        obs, info = self._core.reset(seeds, [None if w is None else int(w) for w in world_seeds])
+        return obs, self._masked(info)
+
+    def step(self, actions):
+        """Steps every environment with ``actions`` (``(num_envs, D)``): ``(observations,
+        rewards, terminations, truncations, infos)``."""
+        a = np.asarray(actions, dtype=np.float64)
+        if a.ndim == 1:
+            a = a.reshape(self.num_envs, -1)
+        obs, reward, terminated, truncated, info = self._core.step(a)
+        return obs, reward, terminated, truncated, self._masked(info)
+
+
+if ENV_ID not in gym.registry:
+    gym.register(
+        id=ENV_ID,
+        entry_point="cavf.gym:CavfEnv",
+        vector_entry_point="cavf.gym:CavfVectorEnv",
+    )

@@ -6,6 +6,9 @@
 //! API (`cavf.World`, `cavf.run`, `cavf.campaign`, `cavf.gym.CavfEnv`) is completed in
 //! `python/cavf/*.py`.
 
+mod outputs;
+mod vector_env;
+
 use std::sync::Arc;
 
 use nalgebra::SVector;
@@ -698,6 +701,7 @@ fn any_outcome_dict<'py>(py: Python<'py>, o: &AnyOutcome) -> PyResult<Bound<'py,
 
 fn run_callback<'py, const D: usize>(
     py: Python<'py>,
+    world: &PyWorld,
     w: &TypedWorld<D>,
     f: &Bound<'py, PyAny>,
     options: &RunOptions,
@@ -731,7 +735,15 @@ where
     if let Some(e) = c.error.take() {
         return Err(e);
     }
-    outcome_dict(py, &outcome)
+    let d = outcome_dict(py, &outcome)?;
+    let files = outputs::RunFiles::new(
+        world.file.clone(),
+        world.world.clone(),
+        outputs::any_outcome(outcome),
+        false,
+    );
+    d.set_item("_files", files)?;
+    Ok(d)
 }
 
 /// Runs `world` with the built-in controller `controller` (None: the world's own) or a Python
@@ -752,20 +764,26 @@ fn _run<'py>(
     let mut w = world.world.clone();
     match controller {
         Some(c) if c.is_callable() => match &w {
-            AnyWorld::Two(w) => run_callback(py, w, c, &options),
-            AnyWorld::Three(w) => run_callback(py, w, c, &options),
+            AnyWorld::Two(w) => run_callback(py, world, w, c, &options),
+            AnyWorld::Three(w) => run_callback(py, world, w, c, &options),
         },
         Some(c) => {
             let name: String = c.extract().map_err(|_| {
                 PyValueError::new_err("controller must be None, a controller name or a callable")
             })?;
-            w = w.with_controller(controller_kind(&name)?.defaults());
+            let params = controller_kind(&name)?.defaults();
+            w = w.with_controller(params);
             let outcome = py.detach(|| run(&w, &options)).map_err(value_error)?;
-            any_outcome_dict(py, &outcome)
+            let file = outputs::file_with_controller(&world.file, params);
+            let d = any_outcome_dict(py, &outcome)?;
+            d.set_item("_files", outputs::RunFiles::new(file, w, outcome, true))?;
+            Ok(d)
         }
         None => {
             let outcome = py.detach(|| run(&w, &options)).map_err(value_error)?;
-            any_outcome_dict(py, &outcome)
+            let d = any_outcome_dict(py, &outcome)?;
+            d.set_item("_files", outputs::RunFiles::new(world.file.clone(), w, outcome, true))?;
+            Ok(d)
         }
     }
 }
@@ -1480,6 +1498,8 @@ fn _cavf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeController>()?;
     m.add_class::<PySession>()?;
     m.add_class::<PySpace>()?;
+    vector_env::register(m)?;
+    outputs::register(m)?;
     m.add_function(wrap_pyfunction!(_robustness, m)?)?;
     m.add_function(wrap_pyfunction!(_falsify, m)?)?;
     m.add_function(wrap_pyfunction!(worlds, m)?)?;

@@ -19,6 +19,7 @@
 //! - [`deadline`]: the wall-time limit, checked once per step by the loop.
 
 pub mod backend;
+pub mod batch;
 pub mod deadline;
 pub mod error;
 pub mod euler;

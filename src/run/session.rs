@@ -125,6 +125,8 @@ pub struct Session<'c, const D: usize> {
     time_to_goal: Option<f64>,
     end: Option<End>,
     deadline: Deadline,
+    /// Whether each step interval is certified (on unless [`Session::set_certificate`]).
+    certify: bool,
 }
 
 impl<'c, const D: usize> Session<'c, D>
@@ -172,6 +174,7 @@ where
             time_to_goal: None,
             end: None,
             deadline: Deadline::none(),
+            certify: true,
         };
         if s.at_goal() && s.controller.is_none() {
             s.close_without_controller(End::Goal);
@@ -326,6 +329,13 @@ where
         self.deadline = deadline;
     }
 
+    /// Turns the continuous-time certificate of the step intervals on (the default) or off;
+    /// off, the oracle still checks every sample, and the report's certificate counts only
+    /// the intervals certified while it was on.
+    pub fn set_certificate(&mut self, on: bool) {
+        self.certify = on;
+    }
+
     /// Ends the run at the current sample if the deadline has passed.
     fn past_deadline(&mut self) -> Option<StepFindings> {
         let why = self.deadline.check(self.time(), self.k)?;
@@ -423,13 +433,15 @@ where
             }
         };
         let t1 = (self.k + 1) as f64 * dt;
-        self.monitor.observe_step(AgentPath::new(
-            self.stepper.in_step(),
-            t0,
-            t1,
-            (self.state.position, self.state.velocity),
-            (next.position, next.velocity),
-        ));
+        if self.certify {
+            self.monitor.observe_step(AgentPath::new(
+                self.stepper.in_step(),
+                t0,
+                t1,
+                (self.state.position, self.state.velocity),
+                (next.position, next.velocity),
+            ));
+        }
         self.effort += out.u.norm_squared() * dt;
         self.path += (next.position - self.state.position).norm();
         self.state = next;
