@@ -24,11 +24,12 @@ from cavf.gym import CavfEnv, CavfVectorEnv
 
 
 def timed(step, seconds):
-    """Calls ``step()`` (which returns the number of env steps it took) for ``seconds``."""
-    steps, start = 0, time.perf_counter()
+    """Calls ``step()`` (which returns the number of env steps it took) for ``seconds``;
+    returns (steps per wall second, steps per CPU second of the process, all its threads)."""
+    steps, start, cpu = 0, time.perf_counter(), time.process_time()
     while (elapsed := time.perf_counter() - start) < seconds:
         steps += step()
-    return steps / elapsed
+    return steps / elapsed, steps / (time.process_time() - cpu)
 
 
 def single_rate(world, certificate, seconds):
@@ -74,8 +75,10 @@ def vector_rate(world, n, certificate, seconds, threads=0):
 
 
 def measure(f, repeats):
-    xs = [f() for _ in range(repeats)]
-    return statistics.median(xs), min(xs), max(xs)
+    """(median, min, max) of the wall rate, and the median CPU rate."""
+    runs = [f() for _ in range(repeats)]
+    xs = [w for w, _ in runs]
+    return statistics.median(xs), min(xs), max(xs), statistics.median(c for _, c in runs)
 
 
 def main():
@@ -91,16 +94,18 @@ def main():
         rows.append(("SyncVectorEnv(CavfEnv)", 16, cert, measure(lambda: sync_rate(w, 16, cert, s), r)))
         for n in (1, 16, 256):
             rows.append(("CavfVectorEnv", n, cert, measure(lambda: vector_rate(w, n, cert, s), r)))
-    print(f"world {w}; env steps/s, median [min, max] of {r} runs of {s} s")
-    print("| environment | N | certificate | steps/s |")
-    print("|---|---:|---|---:|")
-    for name, n, cert, (med, lo, hi) in rows:
-        print(f"| {name} | {n} | {'on' if cert else 'off'} | {med:,.0f} [{lo:,.0f}, {hi:,.0f}] |")
-    single = measure(lambda: single_rate(w, True, s), r)[0]
-    batch = measure(lambda: vector_rate(w, 256, True, s, threads=1), r)[0]
+    print(f"world {w}; env steps/s, median [min, max] of {r} runs of {s} s; per CPU second")
+    print("| environment | N | certificate | steps/s (wall) | steps per CPU s |")
+    print("|---|---:|---|---:|---:|")
+    for name, n, cert, (med, lo, hi, cpu) in rows:
+        on = "on" if cert else "off"
+        print(f"| {name} | {n} | {on} | {med:,.0f} [{lo:,.0f}, {hi:,.0f}] | {cpu:,.0f} |")
+    # CPU time per step (one thread each): the load of other processes is left out.
+    single = measure(lambda: single_rate(w, True, s), r)[3]
+    batch = measure(lambda: vector_rate(w, 256, True, s, threads=1), r)[3]
     print(
-        f"CavfEnv.step {1e6 / single:.2f} µs; Rust step (N = 256, one thread) {1e6 / batch:.2f} µs; "
-        f"overhead {1e6 / single - 1e6 / batch:.2f} µs"
+        f"CavfEnv.step {1e6 / single:.2f} µs CPU; Rust step (N = 256, one thread) "
+        f"{1e6 / batch:.2f} µs CPU; overhead {1e6 / single - 1e6 / batch:.2f} µs"
     )
 
 

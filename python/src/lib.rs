@@ -782,7 +782,10 @@ fn _run<'py>(
         None => {
             let outcome = py.detach(|| run(&w, &options)).map_err(value_error)?;
             let d = any_outcome_dict(py, &outcome)?;
-            d.set_item("_files", outputs::RunFiles::new(world.file.clone(), w, outcome, true))?;
+            d.set_item(
+                "_files",
+                outputs::RunFiles::new(world.file.clone(), w, outcome, true),
+            )?;
             Ok(d)
         }
     }

@@ -33,7 +33,12 @@ pub fn any_outcome<const D: usize>(o: RunOutcome<D>) -> AnyOutcome {
 impl RunFiles {
     /// The files of a run of `world` (its controller set as it ran); `own_controller` is false
     /// for a Python controller.
-    pub fn new(file: WorldFile, world: AnyWorld, outcome: AnyOutcome, own_controller: bool) -> Self {
+    pub fn new(
+        file: WorldFile,
+        world: AnyWorld,
+        outcome: AnyOutcome,
+        own_controller: bool,
+    ) -> Self {
         Self {
             file,
             world,

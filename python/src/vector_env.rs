@@ -50,7 +50,9 @@ fn drawn<const D: usize>(spec: cavf::campaign::CampaignSpec) -> Arc<Draw<D>> {
 fn source_of(world: Option<&PyWorld>, spec: Option<&str>) -> PyResult<AnySource> {
     match (world, spec) {
         (Some(w), None) => Ok(match &w.world {
-            AnyWorld::Two(w) => AnySource::Two(Source::Fixed(Box::new(w.clone())), Box::new(w.clone())),
+            AnyWorld::Two(w) => {
+                AnySource::Two(Source::Fixed(Box::new(w.clone())), Box::new(w.clone()))
+            }
             AnyWorld::Three(w) => {
                 AnySource::Three(Source::Fixed(Box::new(w.clone())), Box::new(w.clone()))
             }
@@ -159,7 +161,13 @@ fn step_single<'py, const D: usize>(
     s: &mut Single<D>,
     size: usize,
     action: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, Bound<'py, PyDict>)>
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    f64,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+)>
 where
     TypedWorld<D>: BackendFor<D>,
     ObstacleState<D>: Oracle<D>,
@@ -213,14 +221,32 @@ impl EnvCore {
             AnySource::Two(source, probe) => {
                 let cfg = config_of(&probe, backend, s, false)?;
                 let size = cfg.observation_size(2);
-                let single = Single { env: Env::new(0), source, cfg };
-                (SingleInner::Two(Box::new(single)), 2, size, probe.agent.max_input)
+                let single = Single {
+                    env: Env::new(0),
+                    source,
+                    cfg,
+                };
+                (
+                    SingleInner::Two(Box::new(single)),
+                    2,
+                    size,
+                    probe.agent.max_input,
+                )
             }
             AnySource::Three(source, probe) => {
                 let cfg = config_of(&probe, backend, s, false)?;
                 let size = cfg.observation_size(3);
-                let single = Single { env: Env::new(0), source, cfg };
-                (SingleInner::Three(Box::new(single)), 3, size, probe.agent.max_input)
+                let single = Single {
+                    env: Env::new(0),
+                    source,
+                    cfg,
+                };
+                (
+                    SingleInner::Three(Box::new(single)),
+                    3,
+                    size,
+                    probe.agent.max_input,
+                )
             }
         };
         Ok(Self {
@@ -264,8 +290,9 @@ impl EnvCore {
         world_seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
         let mut obs = vec![0.0; self.size];
-        let st = with_single!(self, s => s.env.reset(&s.source, &s.cfg, None, world_seed, &mut obs))
-            .map_err(PyValueError::new_err)?;
+        let st =
+            with_single!(self, s => s.env.reset(&s.source, &s.cfg, None, world_seed, &mut obs))
+                .map_err(PyValueError::new_err)?;
         let info = PyDict::new(py);
         let name = with_single!(self, s => s.env.session().map(|x| x.world().name.clone()));
         info.set_item("world", name)?;
@@ -281,7 +308,13 @@ impl EnvCore {
         &mut self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
         let size = self.size;
         match &mut self.inner {
             SingleInner::Two(s) => step_single(py, s, size, action),
@@ -310,13 +343,19 @@ impl EnvCore {
         let a = inputs.as_array();
         match &mut self.inner {
             SingleInner::Two(s) => {
-                let us: Vec<SVector<f64, 2>> =
-                    a.rows().into_iter().map(|r| SVector::from_iterator(r.iter().copied())).collect();
+                let us: Vec<SVector<f64, 2>> = a
+                    .rows()
+                    .into_iter()
+                    .map(|r| SVector::from_iterator(r.iter().copied()))
+                    .collect();
                 s.env.replay(&s.source, &s.cfg, world_seed, &us, &mut obs)
             }
             SingleInner::Three(s) => {
-                let us: Vec<SVector<f64, 3>> =
-                    a.rows().into_iter().map(|r| SVector::from_iterator(r.iter().copied())).collect();
+                let us: Vec<SVector<f64, 3>> = a
+                    .rows()
+                    .into_iter()
+                    .map(|r| SVector::from_iterator(r.iter().copied()))
+                    .collect();
                 s.env.replay(&s.source, &s.cfg, world_seed, &us, &mut obs)
             }
         }
@@ -407,8 +446,14 @@ fn batch_out<'py>(
     info.set_item("t", column(py, out, |s| s.t))?;
     info.set_item("clearance", column(py, out, |s| s.clearance))?;
     info.set_item("collision", column(py, out, |s| s.collision))?;
-    info.set_item("contact_intervals", column(py, out, |s| s.contact_intervals))?;
-    info.set_item("undecided_intervals", column(py, out, |s| s.undecided_intervals))?;
+    info.set_item(
+        "contact_intervals",
+        column(py, out, |s| s.contact_intervals),
+    )?;
+    info.set_item(
+        "undecided_intervals",
+        column(py, out, |s| s.undecided_intervals),
+    )?;
     info.set_item("left_bounds", column(py, out, |s| s.left_bounds))?;
     info.set_item("distance_to_goal", column(py, out, |s| s.distance_to_goal))?;
     info.set_item("action_clipped", column(py, out, |s| s.clipped))?;

@@ -665,7 +665,9 @@ where
             lo += w.len;
         }
         let m = self.local.envs.len();
-        let local = self.local.run(&make(0, m), &mut obs[..m * n], &mut out[..m]);
+        let local = self
+            .local
+            .run(&make(0, m), &mut obs[..m * n], &mut out[..m]);
         let mut lo = m;
         let mut first_error = local.err();
         for w in &self.workers {
