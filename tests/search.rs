@@ -5,7 +5,7 @@ use std::process::{Command, Output};
 
 use cavf::campaign::sphere::{MovingBall, separated};
 use cavf::campaign::{CampaignSpec, load_spec};
-use cavf::search::{Point, SearchSpace, SpaceError};
+use cavf::search::{Point, SearchSpace, SpaceError, SpecSpace};
 use proptest::prelude::*;
 
 fn cavf(args: &[&str]) -> Output {
@@ -21,6 +21,18 @@ fn repo(path: &str) -> PathBuf {
 
 fn space_2d() -> SearchSpace {
     SearchSpace::of_spec(CampaignSpec::default_2d(), "2d").unwrap()
+}
+
+/// The default 2D space with `k` candidates per element.
+fn space_2d_k(k: usize) -> SearchSpace {
+    SearchSpace::Spec(Box::new(
+        SpecSpace::with_candidates(CampaignSpec::default_2d(), "2d", k).unwrap(),
+    ))
+}
+
+/// The dimension of the default 2D space.
+fn d_2d() -> usize {
+    space_2d().dimension()
 }
 
 /// The world of `z` as JSON text, or the infeasibility's distance as text.
@@ -79,7 +91,7 @@ proptest! {
     /// of its listed violations.
     #[test]
     fn points_map_to_one_world_or_an_explicit_infeasibility(
-        z in proptest::collection::vec(0.0f64..=1.0, 63)
+        z in proptest::collection::vec(0.0f64..=1.0, 2 + 4 * (6 + 5 * 11))
     ) {
         let space = space_2d();
         prop_assert_eq!(bytes(&space, &z), bytes(&space, &z));
@@ -98,11 +110,11 @@ proptest! {
     }
 }
 
-/// Over many points, the feasibility decision agrees with a brute-force check of the
-/// assumptions in both directions, and both outcomes occur.
+/// Over many points of the one-candidate space (where both outcomes are common), the
+/// feasibility decision agrees with a brute-force check of the assumptions in both directions.
 #[test]
 fn feasibility_is_the_generator_s_assumptions() {
-    let space = space_2d();
+    let space = space_2d_k(1);
     let spec = CampaignSpec::default_2d();
     let mut rng = cavf::rng::Rng::from_seed(3);
     let mut seen = [0usize; 2];
@@ -120,6 +132,74 @@ fn feasibility_is_the_generator_s_assumptions() {
         }
     }
     assert!(seen[0] > 100 && seen[1] > 100, "{seen:?}");
+}
+
+/// The fraction of feasible uniform points, of `n` drawn from `seed`.
+fn feasible_fraction(space: &SearchSpace, n: usize, seed: u64) -> f64 {
+    let mut rng = cavf::rng::Rng::from_seed(seed);
+    let mut feasible = 0;
+    for _ in 0..n {
+        let z: Vec<f64> = (0..space.dimension()).map(|_| rng.unit()).collect();
+        if let Point::Feasible(w) = space.world(&z).unwrap() {
+            assert!(assumptions_hold(space_spec(space), &w));
+            feasible += 1;
+        }
+    }
+    feasible as f64 / n as f64
+}
+
+fn space_spec(space: &SearchSpace) -> &CampaignSpec {
+    match space {
+        SearchSpace::Spec(s) => s.spec(),
+        SearchSpace::World(_) => unreachable!("a spec's space"),
+    }
+}
+
+/// With candidates, almost every point of the default 2D space is feasible (the one-candidate
+/// space rejects most), every feasible world satisfies the assumptions, and more candidates
+/// never make the fraction smaller by more than sampling noise.
+#[test]
+fn candidates_make_almost_every_point_feasible() {
+    let one = feasible_fraction(&space_2d_k(1), 2000, 21);
+    let default = feasible_fraction(&space_2d(), 2000, 21);
+    eprintln!("feasible: 1 candidate {one}, default {default}");
+    assert!(one < 0.5, "{one}");
+    assert!(default >= 0.9, "{default}");
+}
+
+/// Obstacle `i` is the first of its candidates that fits: when candidate 0 of every element
+/// fits, the world is the one-candidate space's world of those segments, and the later
+/// candidates' coordinates change nothing.
+#[test]
+fn the_first_fitting_candidate_is_taken() {
+    let (one, four) = (space_2d_k(1), space_2d_k(4));
+    let (agent, sg, obstacle) = (2, 6, 11);
+    let mut rng = cavf::rng::Rng::from_seed(5);
+    let mut checked = 0;
+    for _ in 0..400 {
+        let z1: Vec<f64> = (0..one.dimension()).map(|_| rng.unit()).collect();
+        let Point::Feasible(w1) = one.world(&z1).unwrap() else {
+            continue;
+        };
+        // Spread z1's segments into candidate 0 of each element; fill the rest at random.
+        let mut z4: Vec<f64> = (0..four.dimension()).map(|_| rng.unit()).collect();
+        z4[..agent].copy_from_slice(&z1[..agent]);
+        z4[agent..agent + sg].copy_from_slice(&z1[agent..agent + sg]);
+        let base = agent + 4 * sg;
+        for i in 0..5 {
+            let from = agent + sg + i * obstacle;
+            let to = base + i * 4 * obstacle;
+            z4[to..to + obstacle].copy_from_slice(&z1[from..from + obstacle]);
+        }
+        let Point::Feasible(w4) = four.world(&z4).unwrap() else {
+            panic!("candidate 0 fits, so the point is feasible")
+        };
+        assert_eq!(w1.obstacles, w4.obstacles);
+        assert_eq!(w1.agent.position, w4.agent.position);
+        assert_eq!(w1.goal, w4.goal);
+        checked += 1;
+    }
+    assert!(checked > 20, "{checked}");
 }
 
 /// Every spec of specs/ (oscillation, waypoints, crowd, perception families) and the 3D default
@@ -163,11 +243,11 @@ fn points_of_the_wrong_length_or_outside_the_cube_are_errors() {
     assert_eq!(
         space.world(&[0.5; 62]),
         Err(SpaceError::Length {
-            expected: 63,
+            expected: d_2d(),
             got: 62
         })
     );
-    let mut z = vec![0.5; 63];
+    let mut z = vec![0.5; d_2d()];
     z[7] = 1.5;
     assert_eq!(
         space.world(&z),
@@ -268,13 +348,13 @@ fn print_world_and_print_space_from_the_command_line() {
     let out = cavf(&["campaign", "--print-space"]);
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("d = 63"), "{text}");
-    assert!(text.contains("obstacles[4].center[1]"));
+    assert!(text.contains(&format!("d = {}", d_2d())), "{text}");
+    assert!(text.contains("obstacles[4].candidate[3].center[1]"));
     // A feasible point: the printed world equals the library's.
     let space = space_2d();
     let mut rng = cavf::rng::Rng::from_seed(1);
     let z = loop {
-        let z: Vec<f64> = (0..63).map(|_| rng.unit()).collect();
+        let z: Vec<f64> = (0..d_2d()).map(|_| rng.unit()).collect();
         if matches!(space.world(&z).unwrap(), Point::Feasible(_)) {
             break z;
         }
@@ -286,7 +366,8 @@ fn print_world_and_print_space_from_the_command_line() {
     let json = serde_json::to_string(&z).unwrap();
     let out = cavf(&["campaign", "--print-world", &json]);
     assert_eq!(String::from_utf8(out.stdout).unwrap(), bytes(&space, &z));
-    for bad in ["0.5,0.5", &format!("{},1.5", arg[..62].join(",")), "x"] {
+    let last = arg.len() - 1;
+    for bad in ["0.5,0.5", &format!("{},1.5", arg[..last].join(",")), "x"] {
         let out = cavf(&["campaign", "--print-world", bad]);
         assert_eq!(out.status.code(), Some(2), "{bad}");
         assert!(out.stdout.is_empty());

@@ -8,9 +8,12 @@
 //!    keep a part or a complement that still fails (then `n ← max(n − 1, 2)`), else double `n`
 //!    until the parts are single obstacles. The result is 1-minimal: removing any one more
 //!    obstacle loses the contact;
-//! 2. **start**: the start moved to the point `P(t_s)` of the run's path (at rest), for the
-//!    latest `t_s` of a bisection over `[0, t_c]` (`t_c` the first contact) that still gives a
-//!    contact after `t = 0` (a start already inside an obstacle is not a shrink);
+//! 2. **start**: the world started later, at a time `t_s` of the run: the agent at the point
+//!    `P(t_s)` of its path (at rest) and every obstacle as it is at `t_s` ([`retimed`]), for
+//!    the latest `t_s` of a bisection over `[0, t_c]` (`t_c` the first contact) that still
+//!    gives a contact after `t = 0` (a start already inside an obstacle is not a shrink). Only
+//!    worlds whose obstacles all follow the constant model (no `motion`) and that have no crowd
+//!    can be retimed in the world format; the pass is skipped for the others;
 //! 3. **duration**: cut to the step after the first certified contact;
 //! 4. **digits**: every non-integer number of the world rounded to the fewest significant
 //!    digits among 1, 2, 3, 4, 6, 8 that keeps the contact (integers, such as seeds, are kept).
@@ -50,6 +53,9 @@ pub struct ShrinkSummary {
     pub duration: [f64; 2],
     /// The start of the input and of the shrunk world.
     pub start: [Vec<f64>; 2],
+    /// The time of the input's run at which the shrunk world starts (its obstacles are
+    /// retimed to it), s; 0 when the start was not moved.
+    pub start_time: f64,
     /// Significant digits the numbers were rounded to (null: none kept).
     pub digits: Option<u32>,
     /// First certified contact of the input and of the shrunk world: time, s.
@@ -178,6 +184,52 @@ fn rounded(world: &WorldFile, digits: u32) -> Option<WorldFile> {
     serde_json::from_value(value).ok()
 }
 
+/// `world` started at its time `ts`: every obstacle of the constant model moved to its state
+/// at `ts` (center `c + v·ts`, semi-axes `s + ṡ·ts`, orientation `θ + ω·ts` in 2D and
+/// `exp(Ω·ts)·Q₀` in 3D, written back as roll, pitch and yaw), the duration shortened by
+/// `ts`. `None` when an obstacle has another motion or the world has a crowd (no time offset
+/// exists in the world format for them).
+pub fn retimed(world: &WorldFile, ts: f64) -> Option<WorldFile> {
+    use crate::world::AngleSpec;
+    if world.crowd.is_some() || world.obstacles.iter().any(|o| o.motion.is_some()) {
+        return None;
+    }
+    let mut w = world.clone();
+    for o in &mut w.obstacles {
+        if let Some(v) = &o.velocity {
+            for (c, v) in o.center.iter_mut().zip(v) {
+                *c += v * ts;
+            }
+        }
+        if let Some(r) = &o.semi_axes_rate {
+            for (s, r) in o.semi_axes.iter_mut().zip(r) {
+                *s += r * ts;
+            }
+        }
+        o.orientation = match (&o.orientation, &o.angular_velocity) {
+            (Some(AngleSpec::Scalar(th)), Some(AngleSpec::Scalar(om))) => {
+                Some(AngleSpec::Scalar(th + om * ts))
+            }
+            (Some(AngleSpec::Vector(rpy)), Some(AngleSpec::Vector(om))) if rpy.len() == 3 => {
+                let q0 = nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+                let axis = nalgebra::Vector3::new(om[0], om[1], om[2]) * ts;
+                let (r, p, y) = (nalgebra::Rotation3::new(axis) * q0).euler_angles();
+                Some(AngleSpec::Vector(vec![r, p, y]))
+            }
+            (Some(a), _) => Some(a.clone()),
+            (None, Some(AngleSpec::Scalar(om))) => Some(AngleSpec::Scalar(om * ts)),
+            (None, Some(AngleSpec::Vector(om))) if om.len() == 3 => {
+                let axis = nalgebra::Vector3::new(om[0], om[1], om[2]) * ts;
+                let (r, p, y) = nalgebra::Rotation3::new(axis).euler_angles();
+                Some(AngleSpec::Vector(vec![r, p, y]))
+            }
+            (None, _) => None,
+        };
+    }
+    w.time.duration = world.time.duration - ts;
+    Some(w)
+}
+
 /// The steps of `world` to just past `t_contact`: the step holding it and one more.
 fn cut(world: &WorldFile, t_contact: f64) -> WorldFile {
     let dt = world.time.dt;
@@ -222,16 +274,20 @@ pub fn shrink(world: &WorldFile, run: &Runner<'_>) -> Result<(WorldFile, ShrinkS
         }
     };
 
-    // 2. The start, along the path.
+    // 2. The start, along the path, with the obstacles retimed.
     let tc = contact(&trial).unwrap_or(0.0);
     let (mut lo, mut hi) = (0.0, tc);
     let path = trial.path.clone();
+    let base = current.clone();
+    let mut start_time = 0.0;
     for _ in 0..6 {
         let ts = 0.5 * (lo + hi);
-        let Some((_, p)) = path.iter().rev().find(|(t, _)| *t <= ts) else {
+        let Some((t_path, p)) = path.iter().rev().find(|(t, _)| *t <= ts) else {
             break;
         };
-        let mut candidate = current.clone();
+        let Some(mut candidate) = retimed(&base, *t_path) else {
+            break;
+        };
         candidate.agent.position = p.clone();
         candidate.agent.velocity = Some(vec![0.0; p.len()]);
         match tester.fails(&candidate) {
@@ -239,6 +295,7 @@ pub fn shrink(world: &WorldFile, run: &Runner<'_>) -> Result<(WorldFile, ShrinkS
                 current = candidate;
                 trial = t;
                 lo = ts;
+                start_time = *t_path;
             }
             _ => hi = ts,
         }
@@ -279,6 +336,7 @@ pub fn shrink(world: &WorldFile, run: &Runner<'_>) -> Result<(WorldFile, ShrinkS
         removed,
         duration: [world.time.duration, current.time.duration],
         start: [world.agent.position.clone(), current.agent.position.clone()],
+        start_time,
         digits,
         first_contact_time: [t0, contact(&trial).unwrap_or(0.0)],
         simulations: tester.simulations,

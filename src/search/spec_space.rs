@@ -5,26 +5,39 @@
 //! generator's own draw functions
 //! ([`crate::campaign::generate`](mod@crate::campaign::generate)), in the generator's order:
 //!
-//! 1. the header: the number of obstacles, the agent's radius, its input bound (when the spec
-//!    bounds it), the start, the goal, and (placement `opposite_sides`) the axis and the side;
-//! 2. `obstacles.count[1]` obstacle segments of equal length: the shape, growth, velocity,
-//!    orientation, angular velocity and center of one obstacle, then its oscillation or its
-//!    keyframes (room for `waypoints.keyframes[1]` of them; a world with fewer leaves the
-//!    rest unused). Obstacle `i` of the world reads segment `i`; the segments past the drawn
-//!    count are unused;
-//! 3. the crowd (its density and its seed), when the spec has one;
-//! 4. the perception noise's seed (added to the spec's, as a world's seed is), when the spec
+//! 1. the agent: the number of obstacles, the agent's radius, its input bound (when the spec
+//!    bounds it);
+//! 2. `K` **candidate** segments for the start and the goal (and, placement `opposite_sides`,
+//!    the axis and the side);
+//! 3. `obstacles.count[1]` obstacles, each with `K` candidate segments of equal length: the
+//!    shape, growth, velocity, orientation, angular velocity and center of one obstacle, then its
+//!    oscillation or its keyframes (room for `waypoints.keyframes[1]` of them; a world with fewer
+//!    leaves the rest unused). Obstacle `i` of the world reads the candidates of obstacle `i`;
+//!    the obstacles past the drawn count are unused;
+//! 4. the crowd (its density and its seed), when the spec has one;
+//! 5. the perception noise's seed (added to the spec's, as a world's seed is), when the spec
 //!    has a perception model.
 //!
-//! [`SpecSpace::layout`] names every slot (what `cavf campaign SPEC --print-space` prints).
+//! **Candidates.** The seeded generator redraws an element that breaks one of its assumptions
+//! (up to `max_attempts` draws). A point does the same with a bounded number of draws: the
+//! start and goal are the first of their `K` candidates that are `min_distance` apart, and
+//! obstacle `i` is the first of its `K` candidates that satisfies the assumptions with respect
+//! to the start, the goal and the obstacles already placed. So for `z` uniform the world is the
+//! generator's sequential rejection sampler cut at `K` draws per element, and almost every
+//! point is feasible. `K` is [`DEFAULT_CANDIDATES`] ([`SpecSpace::with_candidates`] sets it).
 //!
-//! Infeasible points are rejected, never repaired: the seeded generator would redraw, but a
-//! point has one world. The assumptions are the generator's (module documentation of
-//! [`crate::campaign::generate`](mod@crate::campaign::generate)), checked with its own tests,
-//! and each violation is measured
-//! ([`crate::search::feasibility`]): the point's distance to feasibility is their sum. A world
-//! whose crowd cannot be placed, or that fails the world file's validation, has no measure:
-//! it gets the distance [`UNMEASURED`].
+//! The map is deterministic and piecewise continuous: it is continuous in the coordinates of
+//! the chosen candidates wherever the choice does not change; where a candidate becomes
+//! infeasible (or an earlier one feasible) the world jumps to another candidate.
+//!
+//! A point none of whose `K` candidates fits an element is infeasible, never repaired: its
+//! violations are measured ([`crate::search::feasibility`]) on the candidate closest to
+//! feasibility (that candidate is then placed, so that the next elements are measured against
+//! it), and the point's distance to feasibility is the sum over elements. A world whose crowd
+//! cannot be placed, or that fails the world file's validation, has no measure: it gets the
+//! distance [`UNMEASURED`].
+//!
+//! [`SpecSpace::layout`] names every slot (what `cavf campaign SPEC --print-space` prints).
 
 use crate::campaign::generate::{
     Drawn, assemble, draw_agent, draw_motion, draw_obstacle, draw_start_goal,
@@ -32,32 +45,55 @@ use crate::campaign::generate::{
 use crate::campaign::spec::CampaignSpec;
 use crate::campaign::sphere::MovingBall;
 use crate::campaign::uniforms::Uniforms;
-use crate::world::WorldFile;
+use crate::world::{ObstacleSpec, WorldFile};
 
-use super::feasibility::{Infeasibility, outside, overlap, violation};
+use super::feasibility::{Infeasibility, Violation, outside, overlap, violation};
 use super::point_source::{Cursor, RecordedSlot, Recorder};
 use super::space::{Point, Slot, SpaceError, check_point};
 
 /// The distance to feasibility of a violation that cannot be measured, m.
 pub const UNMEASURED: f64 = 1.0;
 
+/// Candidate draws per element (start and goal; each obstacle) of a point.
+pub const DEFAULT_CANDIDATES: usize = 4;
+
 /// The search space of one spec.
 #[derive(Clone, Debug)]
 pub struct SpecSpace {
     spec: CampaignSpec,
-    header: Vec<RecordedSlot>,
+    candidates: usize,
+    agent: Vec<RecordedSlot>,
+    start_goal: Vec<RecordedSlot>,
     obstacle: Vec<RecordedSlot>,
     crowd: Vec<RecordedSlot>,
     perception: Vec<RecordedSlot>,
 }
 
+/// An obstacle placed from its candidates, and what it violates (empty when one fits).
+struct Placed {
+    obstacle: ObstacleSpec,
+    ball: MovingBall,
+    violations: Vec<Violation>,
+}
+
 impl SpecSpace {
-    /// The space of `spec` (checked with [`CampaignSpec::check`]; errors name `file`).
+    /// The space of `spec` with [`DEFAULT_CANDIDATES`] candidates per element (checked with
+    /// [`CampaignSpec::check`]; errors name `file`).
     pub fn new(spec: CampaignSpec, file: &str) -> Result<Self, crate::campaign::CampaignError> {
+        Self::with_candidates(spec, file, DEFAULT_CANDIDATES)
+    }
+
+    /// The space of `spec` with `candidates` (at least 1) candidate draws per element.
+    pub fn with_candidates(
+        spec: CampaignSpec,
+        file: &str,
+        candidates: usize,
+    ) -> Result<Self, crate::campaign::CampaignError> {
         spec.check(file)?;
-        let mut header = Recorder::default();
-        draw_agent(&spec, &mut header);
-        draw_start_goal(&spec, &mut header);
+        let mut agent = Recorder::default();
+        draw_agent(&spec, &mut agent);
+        let mut start_goal = Recorder::default();
+        draw_start_goal(&spec, &mut start_goal);
         let mut obstacle = Recorder::default();
         if let Some((candidate, _)) = draw_obstacle(&spec, &mut obstacle) {
             draw_motion(&spec, &mut obstacle, candidate);
@@ -72,7 +108,9 @@ impl SpecSpace {
         }
         Ok(Self {
             spec,
-            header: header.slots,
+            candidates: candidates.max(1),
+            agent: agent.slots,
+            start_goal: start_goal.slots,
             obstacle: obstacle.slots,
             crowd: crowd.slots,
             perception: perception.slots,
@@ -84,14 +122,19 @@ impl SpecSpace {
         &self.spec
     }
 
+    /// Candidate draws per element.
+    pub fn candidates(&self) -> usize {
+        self.candidates
+    }
+
     fn max_count(&self) -> usize {
         self.spec.obstacles.count[1]
     }
 
     /// The dimension `d` of the space.
     pub fn dimension(&self) -> usize {
-        self.header.len()
-            + self.max_count() * self.obstacle.len()
+        self.agent.len()
+            + self.candidates * (self.start_goal.len() + self.max_count() * self.obstacle.len())
             + self.crowd.len()
             + self.perception.len()
     }
@@ -108,9 +151,14 @@ impl SpecSpace {
                 });
             }
         };
-        add("", &self.header);
+        add("", &self.agent);
+        for k in 0..self.candidates {
+            add(&format!("start_goal.candidate[{k}]."), &self.start_goal);
+        }
         for i in 0..self.max_count() {
-            add(&format!("obstacles[{i}]."), &self.obstacle);
+            for k in 0..self.candidates {
+                add(&format!("obstacles[{i}].candidate[{k}]."), &self.obstacle);
+            }
         }
         add("", &self.crowd);
         add("", &self.perception);
@@ -138,81 +186,149 @@ impl SpecSpace {
             .sqrt()
     }
 
+    /// The first of the start–goal candidates that are `min_distance` apart, or the farthest
+    /// apart with its shortfall.
+    fn start_goal(&self, part: &[f64]) -> (Vec<f64>, Vec<f64>, Option<Violation>) {
+        let min = self.spec.start_goal.min_distance;
+        let per = self.start_goal.len();
+        let mut best: Option<(Vec<f64>, Vec<f64>, f64)> = None;
+        for k in 0..self.candidates {
+            let mut c = Cursor::new(&part[k * per..(k + 1) * per]);
+            let (start, goal, dist2) = draw_start_goal(&self.spec, &mut c);
+            if dist2 >= min * min {
+                return (start, goal, None);
+            }
+            if best.as_ref().is_none_or(|b| dist2 > b.2) {
+                best = Some((start, goal, dist2));
+            }
+        }
+        let (start, goal, dist2) = best.expect("at least one candidate");
+        let shortfall = if dist2 >= 0.0 { min - dist2.sqrt() } else { min };
+        let v = violation(
+            "start_goal",
+            format!(
+                "start and goal closer than min_distance (all {} candidates)",
+                self.candidates
+            ),
+            shortfall,
+        );
+        (start, goal, Some(v))
+    }
+
+    /// The violations of one obstacle candidate against the start, the goal and the obstacles
+    /// already placed.
+    fn candidate_violations(
+        &self,
+        element: &str,
+        own: f64,
+        ball: &MovingBall,
+        agent_balls: &[MovingBall; 2],
+        placed: &[MovingBall],
+    ) -> Vec<Violation> {
+        let spec = &self.spec;
+        let (duration, margin) = (spec.time.duration, spec.obstacles.margin);
+        let mut violations = Vec::new();
+        if own > 0.0 {
+            violations.push(violation(
+                element,
+                "semi-axis ends below a tenth of its start, or no center keeps it inside the bounds",
+                own,
+            ));
+        }
+        if spec.bounds
+            && let Some(m) = outside(ball, &spec.region.min, &spec.region.max, margin, duration)
+        {
+            violations.push(violation(element, "leaves the bounded region", m));
+        }
+        for (a, which) in agent_balls.iter().zip(["start", "goal"]) {
+            if let Some(m) = overlap(ball, a, spec.start_goal.margin, duration) {
+                violations.push(violation(
+                    element,
+                    format!("comes within start_goal.margin of the {which}"),
+                    m,
+                ));
+            }
+        }
+        for (j, b) in placed.iter().enumerate() {
+            if let Some(m) = overlap(ball, b, margin, duration) {
+                violations.push(violation(
+                    element,
+                    format!("comes within obstacles.margin of obstacles[{j}]"),
+                    m,
+                ));
+            }
+        }
+        violations
+    }
+
+    /// Obstacle `i` from its candidates `part`: the first that fits, or the one closest to
+    /// feasibility with its violations.
+    fn place(
+        &self,
+        i: usize,
+        part: &[f64],
+        agent_balls: &[MovingBall; 2],
+        placed: &[MovingBall],
+    ) -> Placed {
+        let element = format!("obstacles[{i}]");
+        let per = self.obstacle.len();
+        let mut best: Option<(f64, Placed)> = None;
+        for k in 0..self.candidates {
+            let mut c = Cursor::new(&part[k * per..(k + 1) * per]);
+            // A cursor never stops at a rejection, so an obstacle is always drawn.
+            let (candidate, own) = draw_obstacle(&self.spec, &mut c).expect("a cursor draws");
+            let (candidate, ball) = draw_motion(&self.spec, &mut c, candidate);
+            let violations = self.candidate_violations(&element, own, &ball, agent_balls, placed);
+            let distance: f64 = violations.iter().map(|v| v.metres).sum();
+            let p = Placed {
+                obstacle: ObstacleSpec {
+                    name: format!("o{}", i + 1),
+                    ..candidate
+                },
+                ball,
+                violations,
+            };
+            if p.violations.is_empty() {
+                return p;
+            }
+            if best.as_ref().is_none_or(|b| distance < b.0) {
+                best = Some((distance, p));
+            }
+        }
+        let mut p = best.expect("at least one candidate").1;
+        let k = self.candidates;
+        for v in &mut p.violations {
+            v.what = format!("{} (the closest of {k} candidates)", v.what);
+        }
+        p
+    }
+
     /// The world of `z`, or its infeasibility; an error when `z` is not a point of the space.
     pub fn world(&self, z: &[f64]) -> Result<Point, SpaceError> {
         check_point(z, self.dimension())?;
         let spec = &self.spec;
         let d = spec.dimension;
-        let duration = spec.time.duration;
-        let margin = spec.obstacles.margin;
         let mut violations = Vec::new();
 
-        let (header, rest) = z.split_at(self.header.len());
-        let mut h = Cursor::new(header);
-        let (count, radius, max_input) = draw_agent(spec, &mut h);
-        let (start, goal, dist2) = draw_start_goal(spec, &mut h);
-        let min = spec.start_goal.min_distance;
-        if !(dist2 >= min * min) {
-            violations.push(violation(
-                "start_goal",
-                "start and goal closer than min_distance",
-                min - dist2.sqrt(),
-            ));
-        }
+        let (agent_part, rest) = z.split_at(self.agent.len());
+        let (count, radius, max_input) = draw_agent(spec, &mut Cursor::new(agent_part));
+        let (sg_part, rest) = rest.split_at(self.candidates * self.start_goal.len());
+        let (start, goal, sg) = self.start_goal(sg_part);
+        violations.extend(sg);
         let agent_balls = [
             MovingBall::point(&start, radius),
             MovingBall::point(&goal, radius),
         ];
 
-        let per = self.obstacle.len();
+        let per = self.candidates * self.obstacle.len();
         let (obstacle_part, rest) = rest.split_at(per * self.max_count());
         let mut obstacles = Vec::with_capacity(count);
         let mut balls: Vec<MovingBall> = Vec::with_capacity(count);
         for i in 0..count {
-            let element = format!("obstacles[{i}]");
-            let mut c = Cursor::new(&obstacle_part[i * per..(i + 1) * per]);
-            let Some((candidate, own)) = draw_obstacle(spec, &mut c) else {
-                // A cursor never stops at a rejection; kept explicit all the same.
-                violations.push(violation(&element, "could not be drawn", UNMEASURED));
-                continue;
-            };
-            if own > 0.0 {
-                violations.push(violation(
-                    &element,
-                    "semi-axis ends below a tenth of its start, or no center keeps it inside the bounds",
-                    own,
-                ));
-            }
-            let (candidate, ball) = draw_motion(spec, &mut c, candidate);
-            if spec.bounds
-                && let Some(m) =
-                    outside(&ball, &spec.region.min, &spec.region.max, margin, duration)
-            {
-                violations.push(violation(&element, "leaves the bounded region", m));
-            }
-            for (a, which) in agent_balls.iter().zip(["start", "goal"]) {
-                if let Some(m) = overlap(&ball, a, spec.start_goal.margin, duration) {
-                    violations.push(violation(
-                        &element,
-                        format!("comes within start_goal.margin of the {which}"),
-                        m,
-                    ));
-                }
-            }
-            for (j, b) in balls.iter().enumerate() {
-                if let Some(m) = overlap(&ball, b, margin, duration) {
-                    violations.push(violation(
-                        &element,
-                        format!("comes within obstacles.margin of obstacles[{j}]"),
-                        m,
-                    ));
-                }
-            }
-            obstacles.push(crate::world::ObstacleSpec {
-                name: format!("o{}", i + 1),
-                ..candidate
-            });
-            balls.push(ball);
+            let p = self.place(i, &obstacle_part[i * per..(i + 1) * per], &agent_balls, &balls);
+            violations.extend(p.violations);
+            obstacles.push(p.obstacle);
+            balls.push(p.ball);
         }
 
         let (crowd_part, perception_part) = rest.split_at(self.crowd.len());
