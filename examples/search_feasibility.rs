@@ -1,7 +1,9 @@
 //! Measures the feasible fraction of the search spaces (docs/search.md, "Candidates"): for the
 //! built-in 2D and 3D specs and every spec of `specs/`, the fraction of `N` uniform points of
-//! `[0, 1]^d` that map to a world, for 1, 2, 4 and 8 candidates per element, with the Wilson
-//! interval. No simulation is run. Prints a Markdown table.
+//! `[0, 1]^d` that map to a world, with the Wilson interval: with one draw per element (the map
+//! before candidates), with 4 and 8 candidate segments per element in `z`, and with the
+//! default (one segment, then shifted candidates up to the spec's `max_attempts`). No
+//! simulation is run. Prints a Markdown table.
 //!
 //! `cargo run --release --example search_feasibility -- [N]` (default 10000).
 use cavf::campaign::summary::wilson_interval;
@@ -28,17 +30,22 @@ fn main() {
         let name = format!("specs/{}", p.file_name().unwrap().to_string_lossy());
         specs.push((name, load_spec(&p).expect("a spec")));
     }
-    let ks = [1usize, 2, 4, 8];
+    let ks = [(1usize, Some(1usize)), (4, Some(4)), (8, Some(8)), (1, None)];
     print!("| spec |");
-    for k in ks {
-        print!(" K = {k}: d | feasible |");
+    for (k, a) in ks {
+        match a {
+            Some(a) => print!(" {k} segments, {a} draws: d | feasible |"),
+            None => print!(" default ({k} segment + shifts): d | feasible |"),
+        }
     }
     println!();
     println!("|---|{}", "---|---|".repeat(ks.len()));
     for (name, spec) in specs {
         print!("| {name} |");
-        for k in ks {
-            let space = SpecSpace::with_candidates(spec.clone(), &name, k).expect("a space");
+        for (k, a) in ks {
+            let attempts = a.unwrap_or(spec.max_attempts as usize);
+            let space =
+                SpecSpace::with_candidates(spec.clone(), &name, k, attempts).expect("a space");
             let d = space.dimension();
             let mut rng = cavf::rng::Rng::from_seed(2026);
             let mut feasible = 0u64;

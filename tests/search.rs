@@ -23,10 +23,10 @@ fn space_2d() -> SearchSpace {
     SearchSpace::of_spec(CampaignSpec::default_2d(), "2d").unwrap()
 }
 
-/// The default 2D space with `k` candidates per element.
+/// The default 2D space with `k` candidate segments per element and no shifted candidates.
 fn space_2d_k(k: usize) -> SearchSpace {
     SearchSpace::Spec(Box::new(
-        SpecSpace::with_candidates(CampaignSpec::default_2d(), "2d", k).unwrap(),
+        SpecSpace::with_candidates(CampaignSpec::default_2d(), "2d", k, k).unwrap(),
     ))
 }
 
@@ -91,7 +91,7 @@ proptest! {
     /// of its listed violations.
     #[test]
     fn points_map_to_one_world_or_an_explicit_infeasibility(
-        z in proptest::collection::vec(0.0f64..=1.0, 2 + 4 * (6 + 5 * 11))
+        z in proptest::collection::vec(0.0f64..=1.0, 63)
     ) {
         let space = space_2d();
         prop_assert_eq!(bytes(&space, &z), bytes(&space, &z));
@@ -155,16 +155,17 @@ fn space_spec(space: &SearchSpace) -> &CampaignSpec {
     }
 }
 
-/// With candidates, almost every point of the default 2D space is feasible (the one-candidate
-/// space rejects most), every feasible world satisfies the assumptions, and more candidates
-/// never make the fraction smaller by more than sampling noise.
+/// With the shifted candidates, almost every point of the default 2D space is feasible (with
+/// one draw per element most are not), and every feasible world satisfies the assumptions.
 #[test]
 fn candidates_make_almost_every_point_feasible() {
     let one = feasible_fraction(&space_2d_k(1), 2000, 21);
+    let four = feasible_fraction(&space_2d_k(4), 2000, 21);
     let default = feasible_fraction(&space_2d(), 2000, 21);
-    eprintln!("feasible: 1 candidate {one}, default {default}");
+    eprintln!("feasible: 1 draw {one}, 4 slots {four}, default {default}");
     assert!(one < 0.5, "{one}");
-    assert!(default >= 0.9, "{default}");
+    assert!(four > one, "{four} {one}");
+    assert!(default >= 0.98, "{default}");
 }
 
 /// Obstacle `i` is the first of its candidates that fits: when candidate 0 of every element
@@ -349,7 +350,7 @@ fn print_world_and_print_space_from_the_command_line() {
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains(&format!("d = {}", d_2d())), "{text}");
-    assert!(text.contains("obstacles[4].candidate[3].center[1]"));
+    assert!(text.contains("obstacles[4].candidate[0].center[1]"));
     // A feasible point: the printed world equals the library's.
     let space = space_2d();
     let mut rng = cavf::rng::Rng::from_seed(1);

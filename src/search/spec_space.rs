@@ -19,18 +19,28 @@
 //!    has a perception model.
 //!
 //! **Candidates.** The seeded generator redraws an element that breaks one of its assumptions
-//! (up to `max_attempts` draws). A point does the same with a bounded number of draws: the
-//! start and goal are the first of their `K` candidates that are `min_distance` apart, and
-//! obstacle `i` is the first of its `K` candidates that satisfies the assumptions with respect
-//! to the start, the goal and the obstacles already placed. So for `z` uniform the world is the
-//! generator's sequential rejection sampler cut at `K` draws per element, and almost every
-//! point is feasible. `K` is [`DEFAULT_CANDIDATES`] ([`SpecSpace::with_candidates`] sets it).
+//! (up to `max_attempts` draws). A point does the same, deterministically: each element (the
+//! start and goal; each obstacle) has `K` candidate segments in `z` ([`DEFAULT_SLOTS`]) and
+//! after them further candidates made from the last one by a fixed irrational shift,
+//! `u_j = frac(u + j·α)` coordinate by coordinate, with `α_i = frac(√p_i)` (`p_i` the `i`-th
+//! prime: the square roots of distinct primes are linearly independent over the rationals, so
+//! the shifts of any `u` are equidistributed in the cube, Weyl's theorem), up to the spec's
+//! `max_attempts` candidates in all. The start and goal are the first candidate that is
+//! `min_distance` apart; obstacle `i` is the first candidate that satisfies the assumptions
+//! with respect to the start, the goal and the obstacles already placed. Each shifted
+//! coordinate is uniform when `u` is, so every candidate is drawn from the generator's
+//! distribution; but the candidates of one point are not independent (they are shifts of one
+//! another), and a point does not restart a world whose obstacle finds no place, so the
+//! distribution of the worlds of uniform points is close to, but not exactly, the seeded
+//! generator's.
 //!
-//! The map is deterministic and piecewise continuous: it is continuous in the coordinates of
-//! the chosen candidates wherever the choice does not change; where a candidate becomes
-//! infeasible (or an earlier one feasible) the world jumps to another candidate.
+//! The map is deterministic and piecewise continuous: it is continuous in `z` wherever the
+//! chosen candidates do not change and no shifted coordinate wraps around 1; where a
+//! candidate becomes infeasible (or an earlier one feasible) the world jumps to another
+//! candidate. [`SpecSpace::with_candidates`] sets `K` and the number of candidates (with both
+//! 1, a point has one draw per element and most points of a crowded spec are infeasible).
 //!
-//! A point none of whose `K` candidates fits an element is infeasible, never repaired: its
+//! A point none of whose candidates fits an element is infeasible, never repaired: its
 //! violations are measured ([`crate::search::feasibility`]) on the candidate closest to
 //! feasibility (that candidate is then placed, so that the next elements are measured against
 //! it), and the point's distance to feasibility is the sum over elements. A world whose crowd
@@ -54,14 +64,80 @@ use super::space::{Point, Slot, SpaceError, check_point};
 /// The distance to feasibility of a violation that cannot be measured, m.
 pub const UNMEASURED: f64 = 1.0;
 
-/// Candidate draws per element (start and goal; each obstacle) of a point.
-pub const DEFAULT_CANDIDATES: usize = 4;
+/// Candidate segments per element (start and goal; each obstacle) in `z`.
+pub const DEFAULT_SLOTS: usize = 1;
+
+/// The `i`-th coordinate's shift `α_i = frac(√p_i)`, `p_i` the `i`-th prime (`i` from 0).
+fn shifts(n: usize) -> Vec<f64> {
+    let mut primes: Vec<u64> = Vec::with_capacity(n);
+    let mut k = 2u64;
+    while primes.len() < n {
+        if primes.iter().take_while(|p| *p * *p <= k).all(|p| k % p != 0) {
+            primes.push(k);
+        }
+        k += 1;
+    }
+    primes
+        .iter()
+        .map(|&p| {
+            let r = (p as f64).sqrt();
+            r - r.floor()
+        })
+        .collect()
+}
+
+/// The candidates of one element: its `slots` segments of `part`, then shifts of the last
+/// one, `attempts` in all.
+struct Candidates<'a> {
+    part: &'a [f64],
+    per: usize,
+    slots: usize,
+    attempts: usize,
+    alpha: &'a [f64],
+    next: usize,
+    buffer: Vec<f64>,
+}
+
+impl<'a> Candidates<'a> {
+    fn new(part: &'a [f64], per: usize, slots: usize, attempts: usize, alpha: &'a [f64]) -> Self {
+        Self {
+            part,
+            per,
+            slots,
+            attempts: attempts.max(slots),
+            alpha,
+            next: 0,
+            buffer: vec![0.0; per],
+        }
+    }
+
+    /// The next candidate segment, or `None` after the last.
+    fn next_segment(&mut self) -> Option<&[f64]> {
+        let k = self.next;
+        if k >= self.attempts {
+            return None;
+        }
+        self.next += 1;
+        if k < self.slots {
+            return Some(&self.part[k * self.per..(k + 1) * self.per]);
+        }
+        let last = &self.part[(self.slots - 1) * self.per..self.slots * self.per];
+        let j = (k + 1 - self.slots) as f64;
+        for ((b, u), a) in self.buffer.iter_mut().zip(last).zip(self.alpha) {
+            let x = u + j * a;
+            *b = x - x.floor();
+        }
+        Some(&self.buffer)
+    }
+}
 
 /// The search space of one spec.
 #[derive(Clone, Debug)]
 pub struct SpecSpace {
     spec: CampaignSpec,
     candidates: usize,
+    attempts: usize,
+    alpha: Vec<f64>,
     agent: Vec<RecordedSlot>,
     start_goal: Vec<RecordedSlot>,
     obstacle: Vec<RecordedSlot>,
@@ -77,17 +153,21 @@ struct Placed {
 }
 
 impl SpecSpace {
-    /// The space of `spec` with [`DEFAULT_CANDIDATES`] candidates per element (checked with
-    /// [`CampaignSpec::check`]; errors name `file`).
+    /// The space of `spec` with [`DEFAULT_SLOTS`] candidate segments per element and the
+    /// spec's `max_attempts` candidates in all (checked with [`CampaignSpec::check`]; errors
+    /// name `file`).
     pub fn new(spec: CampaignSpec, file: &str) -> Result<Self, crate::campaign::CampaignError> {
-        Self::with_candidates(spec, file, DEFAULT_CANDIDATES)
+        let attempts = spec.max_attempts as usize;
+        Self::with_candidates(spec, file, DEFAULT_SLOTS, attempts)
     }
 
-    /// The space of `spec` with `candidates` (at least 1) candidate draws per element.
+    /// The space of `spec` with `slots` (at least 1) candidate segments per element in `z` and
+    /// `attempts` (at least `slots`) candidates per element in all.
     pub fn with_candidates(
         spec: CampaignSpec,
         file: &str,
-        candidates: usize,
+        slots: usize,
+        attempts: usize,
     ) -> Result<Self, crate::campaign::CampaignError> {
         spec.check(file)?;
         let mut agent = Recorder::default();
@@ -106,9 +186,13 @@ impl SpecSpace {
         if spec.perception.is_some() {
             perception.seed("perception.seed");
         }
+        let slots = slots.max(1);
+        let alpha = shifts(start_goal.slots.len().max(obstacle.slots.len()));
         Ok(Self {
             spec,
-            candidates: candidates.max(1),
+            candidates: slots,
+            attempts: attempts.max(slots),
+            alpha,
             agent: agent.slots,
             start_goal: start_goal.slots,
             obstacle: obstacle.slots,
@@ -122,9 +206,9 @@ impl SpecSpace {
         &self.spec
     }
 
-    /// Candidate draws per element.
-    pub fn candidates(&self) -> usize {
-        self.candidates
+    /// Candidate segments per element in `z`, and candidates per element in all.
+    pub fn candidates(&self) -> (usize, usize) {
+        (self.candidates, self.attempts)
     }
 
     fn max_count(&self) -> usize {
@@ -192,8 +276,9 @@ impl SpecSpace {
         let min = self.spec.start_goal.min_distance;
         let per = self.start_goal.len();
         let mut best: Option<(Vec<f64>, Vec<f64>, f64)> = None;
-        for k in 0..self.candidates {
-            let mut c = Cursor::new(&part[k * per..(k + 1) * per]);
+        let mut all = Candidates::new(part, per, self.candidates, self.attempts, &self.alpha);
+        while let Some(segment) = all.next_segment() {
+            let mut c = Cursor::new(segment);
             let (start, goal, dist2) = draw_start_goal(&self.spec, &mut c);
             if dist2 >= min * min {
                 return (start, goal, None);
@@ -208,7 +293,7 @@ impl SpecSpace {
             "start_goal",
             format!(
                 "start and goal closer than min_distance (all {} candidates)",
-                self.candidates
+                self.attempts
             ),
             shortfall,
         );
@@ -273,8 +358,9 @@ impl SpecSpace {
         let element = format!("obstacles[{i}]");
         let per = self.obstacle.len();
         let mut best: Option<(f64, Placed)> = None;
-        for k in 0..self.candidates {
-            let mut c = Cursor::new(&part[k * per..(k + 1) * per]);
+        let mut all = Candidates::new(part, per, self.candidates, self.attempts, &self.alpha);
+        while let Some(segment) = all.next_segment() {
+            let mut c = Cursor::new(segment);
             // A cursor never stops at a rejection, so an obstacle is always drawn.
             let (candidate, own) = draw_obstacle(&self.spec, &mut c).expect("a cursor draws");
             let (candidate, ball) = draw_motion(&self.spec, &mut c, candidate);
@@ -296,7 +382,7 @@ impl SpecSpace {
             }
         }
         let mut p = best.expect("at least one candidate").1;
-        let k = self.candidates;
+        let k = self.attempts;
         for v in &mut p.violations {
             v.what = format!("{} (the closest of {k} candidates)", v.what);
         }
