@@ -8,7 +8,7 @@ arguments, so a loaded machine can run a smaller version (the tables say which w
     python3 benches/search_targets.py vs-random   [--seeds 20] [--budget 2000]
     python3 benches/search_targets.py below-mc    [--random 10000] [--budget 2000] [--seeds 5]
     python3 benches/search_targets.py estimators  [--mc 10000] [--seeds 20]
-    python3 benches/search_targets.py rare        [--budget 50000]
+    python3 benches/search_targets.py rare        [--budget 50000] [--estimators subset,ce-is]
     python3 benches/search_targets.py shrink      [--count 10000] [--sample 0]
     python3 benches/search_targets.py psytaliro   [--budget 200] [--seeds 5]   (needs the venv)
 
@@ -155,7 +155,7 @@ def estimators(a: argparse.Namespace) -> None:
 def rare(a: argparse.Namespace) -> None:
     rows, raw = [], {}
     for label, spec in [DHDT_2D, DEFAULT_3D]:
-        for est in ["subset", "ce-is"]:
+        for est in a.estimators.split(","):
             r = estimate(spec, est, a.budget, 0, a.out)
             raw[f"{label}/{est}"] = r
             e, lo, hi = r["rate"]["estimate"], r["rate"]["low"], r["rate"]["high"]
@@ -245,6 +245,7 @@ def main() -> None:
     ap.add_argument("--random", type=int, default=10_000)
     ap.add_argument("--mc", type=int, default=10_000)
     ap.add_argument("--count", type=int, default=10_000)
+    ap.add_argument("--estimators", default="subset,ce-is", help="rare: the estimators, comma-separated")
     ap.add_argument("--sample", type=int, default=0, help="shrink: this many failing worlds (0: all)")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)

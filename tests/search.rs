@@ -350,7 +350,7 @@ fn print_world_and_print_space_from_the_command_line() {
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains(&format!("d = {}", d_2d())), "{text}");
-    assert!(text.contains("obstacles[4].candidate[0].center[1]"));
+    assert!(text.contains("obstacles[4].center[1]"));
     // A feasible point: the printed world equals the library's.
     let space = space_2d();
     let mut rng = cavf::rng::Rng::from_seed(1);
@@ -651,4 +651,65 @@ fn a_shrunk_world_still_fails_with_fewer_obstacles() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!none.exists());
+}
+
+/// The obstacles of a world at time `t`: center, rotation and semi-axes, flattened.
+fn states_at(world: &cavf::world::WorldFile, t: f64) -> Vec<Vec<f64>> {
+    use cavf::world::AnyWorld;
+    match world.validate("w").unwrap() {
+        AnyWorld::Two(w) => w
+            .obstacles
+            .iter()
+            .map(|o| {
+                let s = o.obstacle.at(t);
+                [s.center.as_slice(), s.rotation.as_slice(), s.semi_axes.as_slice()].concat()
+            })
+            .collect(),
+        AnyWorld::Three(w) => w
+            .obstacles
+            .iter()
+            .map(|o| {
+                let s = o.obstacle.at(t);
+                [s.center.as_slice(), s.rotation.as_slice(), s.semi_axes.as_slice()].concat()
+            })
+            .collect(),
+    }
+}
+
+/// A world started later by shrink sees the obstacles as they were at that time: the retimed
+/// world's obstacles at `t` are the input's at `ts + t` (2D and 3D, moving, turning, growing).
+#[test]
+fn a_later_start_retimes_the_obstacles() {
+    use cavf::search::shrink::retimed;
+    for spec in [CampaignSpec::default_2d(), CampaignSpec::default_3d()] {
+        let space = SearchSpace::of_spec(spec, "spec").unwrap();
+        let mut rng = cavf::rng::Rng::from_seed(8);
+        for _ in 0..5 {
+            let z: Vec<f64> = (0..space.dimension()).map(|_| rng.unit()).collect();
+            let Point::Feasible(w) = space.world(&z).unwrap() else {
+                continue;
+            };
+            let ts = 3.7;
+            let r = retimed(&w, ts).expect("constant-model obstacles retime");
+            assert_eq!(r.time.duration, w.time.duration - ts);
+            for t in [0.0, 1.3] {
+                for (a, b) in states_at(&r, t).iter().zip(states_at(&w, ts + t)) {
+                    for (x, y) in a.iter().zip(&b) {
+                        assert!((x - y).abs() < 1e-9, "{a:?} vs {b:?}");
+                    }
+                }
+            }
+        }
+    }
+    // Keyframed obstacles cannot be retimed in the world format: the pass is skipped.
+    let spec = load_spec(&repo("specs/waypoints_2d.json")).unwrap();
+    let space = SearchSpace::of_spec(spec, "waypoints").unwrap();
+    let mut rng = cavf::rng::Rng::from_seed(8);
+    let w = loop {
+        let z: Vec<f64> = (0..space.dimension()).map(|_| rng.unit()).collect();
+        if let Point::Feasible(w) = space.world(&z).unwrap() {
+            break w;
+        }
+    };
+    assert!(retimed(&w, 1.0).is_none());
 }

@@ -96,7 +96,7 @@ pub fn shrink_cmd(args: &ShrinkArgs) -> Result<i32, CliError> {
     crate::run::outputs::write_outputs(&args.out.join("replay"), &typed, &outcome)
         .map_err(|e| CliError::input(e.to_string()))?;
     emit(&format!(
-        "obstacles  {} -> {} (removed: {})\nduration   {} s -> {} s\nstart      {:?} -> {:?}\ndigits     {}\ncontact    first at t = {} s (input: {} s)\nruns       {}\noutputs    {} (shrunk.json, shrink.json, replay/)\n",
+        "obstacles  {} -> {} (removed: {})\nduration   {} s -> {} s\nstart      {:?} -> {:?} (the input's state at t = {} s)\ndigits     {}\ncontact    first at t = {} s (input: {} s)\nruns       {}\noutputs    {} (shrunk.json, shrink.json, replay/)\n",
         summary.obstacles_before,
         summary.obstacles_after,
         if summary.removed.is_empty() {
@@ -108,6 +108,7 @@ pub fn shrink_cmd(args: &ShrinkArgs) -> Result<i32, CliError> {
         summary.duration[1],
         summary.start[0],
         summary.start[1],
+        summary.start_time,
         summary
             .digits
             .map_or("not rounded".to_string(), |d| d.to_string()),

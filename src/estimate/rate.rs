@@ -31,10 +31,11 @@
 //!   probability at least 90 % (Bonferroni); `P(feasible)` is so precise that the estimator's
 //!   interval dominates.
 //!
-//! The distribution is that of uniform `z` conditioned on feasibility: the whole world is
-//! rejected when any assumption fails. The seeded generator instead redraws an element that
-//! does not fit, so seeded campaigns draw from a slightly different distribution; their rates
-//! need not agree exactly with these.
+//! The distribution is that of uniform `z` conditioned on feasibility. A point redraws an
+//! element that does not fit from its candidates ([`crate::search::spec_space`]), as the seeded
+//! generator redraws it, but its candidates are shifts of one another and it never restarts a
+//! world, so seeded campaigns draw from a slightly different distribution; their rates need
+//! not agree exactly with these.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 

@@ -235,13 +235,27 @@ impl SpecSpace {
                 });
             }
         };
+        // With one segment per element the names are the quantities' (`obstacles[2].speed`);
+        // with more, each segment is a candidate (`obstacles[2].candidate[1].speed`).
+        let k_of = |k: usize| {
+            if self.candidates > 1 {
+                format!("candidate[{k}].")
+            } else {
+                String::new()
+            }
+        };
         add("", &self.agent);
         for k in 0..self.candidates {
-            add(&format!("start_goal.candidate[{k}]."), &self.start_goal);
+            let prefix = if self.candidates > 1 {
+                format!("start_goal.{}", k_of(k))
+            } else {
+                String::new()
+            };
+            add(&prefix, &self.start_goal);
         }
         for i in 0..self.max_count() {
             for k in 0..self.candidates {
-                add(&format!("obstacles[{i}].candidate[{k}]."), &self.obstacle);
+                add(&format!("obstacles[{i}].{}", k_of(k)), &self.obstacle);
             }
         }
         add("", &self.crowd);
