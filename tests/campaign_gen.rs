@@ -868,6 +868,9 @@ fn fake_result(seed: u64) -> WorldResult {
         saturated_steps: Some(0),
         details: vec![],
         timeout: None,
+        contact_class: fail.then(|| "active".to_string()),
+        path_length: None,
+        social: None,
     }
 }
 
@@ -1080,6 +1083,7 @@ fn fake_report(world: &WorldFile) -> Report {
         max_input_norm: 1.0,
         saturated_steps: 0,
         path_length: straight * (1.0 + 0.1 * n as f64),
+        social: None,
         wall_time_s: 0.001,
         verdict: Verdict::Pass,
         failures: Vec::new(),

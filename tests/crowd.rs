@@ -68,6 +68,7 @@ fn head_on() -> Crowd<2> {
         agent_strength: None,
         walls: None,
         pedestrians: vec![ped(0.0, 0.05, 10.0), ped(10.0, -0.05, 0.0)],
+        decision_period: None,
     }
 }
 

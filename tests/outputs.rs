@@ -187,6 +187,7 @@ fn report() -> Report {
         max_input_norm: 2.7,
         saturated_steps: 0,
         path_length: 1.3,
+        social: None,
         wall_time_s: 0.05,
         verdict: Verdict::Pass,
         failures: vec![],

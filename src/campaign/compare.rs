@@ -169,6 +169,7 @@ impl Comparison {
                 clearance(&s.min_clearance),
             );
         }
+        self.contacts_and_social(&mut md);
         if self.controllers.iter().any(|r| r.paired.is_some()) {
             let _ = writeln!(
                 md,
@@ -231,6 +232,44 @@ impl Comparison {
             }
         }
         md
+    }
+
+    /// The table of contact classes and social-navigation metrics (docs/contacts.md,
+    /// docs/crowds.md), one row per controller.
+    fn contacts_and_social(&self, md: &mut String) {
+        let _ = writeln!(
+            md,
+            "\n## Contacts and social-navigation metrics\n\nFirst certified contact passive (the \
+             agent at rest or moving away) or active, in percent of the worlds with 95 % Wilson \
+             intervals; passive share: passive among the classified contacts. Human: a crowd or \
+             recorded pedestrian; discomfort: the fraction of time within 0.2 m of one (mean over \
+             the worlds with humans); irregularity: heading change per metre; jerk: mean \
+             `‖d³P/dt³‖²`; medians over the worlds.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| controller | passive | active | passive share | min human clearance p5 / p50 [m] | discomfort mean | path length p50 [m] | irregularity p50 [rad/m] | jerk p50 [m²/s⁶] |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---:|---:|---:|---:|");
+        for row in &self.controllers {
+            let s = &row.summary;
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                row.controller,
+                rate(&s.passive_contact),
+                rate(&s.active_contact),
+                rate(&s.passive_share),
+                s.min_human_clearance
+                    .as_ref()
+                    .map_or("—".into(), |q| format!("{:.3} / {:.3}", q.p5, q.p50)),
+                s.mean_discomfort
+                    .map_or("—".into(), |x| format!("{:.2} %", 100.0 * x)),
+                median(&s.path_length, 2),
+                median(&s.path_irregularity, 3),
+                effort(&s.jerk),
+            );
+        }
     }
 
     /// Writes `compare.json` and `compare.md` into `dir`, atomically.

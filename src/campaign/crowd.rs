@@ -153,6 +153,7 @@ impl CrowdKnobs {
                 semi_axes: self.semi_axes.clone(),
                 margin: self.margin,
             }),
+            decision_period: None,
         }
     }
 

@@ -72,11 +72,13 @@ pub fn generate(spec: &CampaignSpec, seed: u64) -> Result<WorldFile, CampaignErr
     let mut last = String::new();
     for _ in 0..=MAX_RESTARTS {
         match attempt(spec, seed, &mut rng) {
-            Ok(world) if spec.crowd.is_some() => match world.validate(&world.name) {
-                Ok(_) => return Ok(world),
-                Err(e) if e.path().starts_with("crowd") => last = e.to_string(),
-                Err(source) => return Err(CampaignError::InvalidWorld { seed, source }),
-            },
+            Ok(world) if spec.crowd.is_some() || spec.crowdnav.is_some() => {
+                match world.validate(&world.name) {
+                    Ok(_) => return Ok(world),
+                    Err(e) if e.path().starts_with("crowd") => last = e.to_string(),
+                    Err(source) => return Err(CampaignError::InvalidWorld { seed, source }),
+                }
+            }
             Ok(world) => {
                 world
                     .validate(&world.name)
@@ -96,6 +98,9 @@ pub fn generate(spec: &CampaignSpec, seed: u64) -> Result<WorldFile, CampaignErr
 
 /// One try at a whole world; `Err` names the element that could not be placed.
 fn attempt(spec: &CampaignSpec, seed: u64, rng: &mut Rng) -> Result<WorldFile, String> {
+    if let Some(k) = &spec.crowdnav {
+        return k.attempt(spec, seed, rng);
+    }
     let d = spec.dimension;
     let o = &spec.obstacles;
     let duration = spec.time.duration;

@@ -19,11 +19,13 @@
 //! - [`compare`](mod@compare), [`compare_figure`]: controllers compared on the same worlds
 //!   (`cavf compare`).
 //! - [`crowd`](mod@crowd): the `crowd` knobs of the crowd family and the sections they draw.
+//! - [`crowdnav`]: the CrowdNav circle-crossing protocol as a family.
 //! - [`error`]: the campaign errors, [`CampaignError`].
 
 pub mod compare;
 pub mod compare_figure;
 pub mod crowd;
+pub mod crowdnav;
 pub mod error;
 pub mod generate;
 pub mod histogram;

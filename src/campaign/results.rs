@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::output::{Report, Verdict};
+use crate::sim::social::SocialMetrics;
 use crate::world::WorldFile;
 
 /// Why a world failed; a result lists each kind at most once, in this order.
@@ -107,6 +108,16 @@ pub struct WorldResult {
     /// For a timeout, what the agent was doing at the end ([`TimeoutKind`]); null otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timeout: Option<TimeoutKind>,
+    /// The class of the first certified contact, `"passive"` or `"active"`
+    /// (docs/contacts.md); absent without a classified contact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_class: Option<String>,
+    /// Length of the agent's path, m; absent when the run failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path_length: Option<f64>,
+    /// The social-navigation metrics of the run (docs/crowds.md); absent when the run failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub social: Option<SocialMetrics>,
 }
 
 /// What an agent that timed out was doing at the end of the run.
@@ -199,6 +210,14 @@ impl WorldResult {
             saturated_steps: Some(report.saturated_steps),
             details,
             timeout: TimeoutKind::of(report),
+            contact_class: report.first_contact.as_ref().and_then(|c| c.class.clone()),
+            path_length: finite(report.path_length),
+            social: report.social.as_ref().map(|m| SocialMetrics {
+                min_human_clearance: m.min_human_clearance.and_then(finite),
+                discomfort: m.discomfort.and_then(finite),
+                path_irregularity: m.path_irregularity.and_then(finite),
+                jerk: m.jerk.and_then(finite),
+            }),
         }
     }
 
@@ -219,6 +238,9 @@ impl WorldResult {
             saturated_steps: None,
             details: vec![message.into()],
             timeout: None,
+            contact_class: None,
+            path_length: None,
+            social: None,
         }
     }
 

@@ -91,6 +91,10 @@ pub struct CampaignSpec {
     /// A crowd in every world (the crowd family, docs/crowds.md); absent: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crowd: Option<super::crowd::CrowdKnobs>,
+    /// The CrowdNav circle-crossing scene instead of the obstacle generator
+    /// ([`super::crowdnav`], docs/crowds.md); absent: the generator.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crowdnav: Option<super::crowdnav::CrowdNavKnobs>,
 }
 
 /// `agent`: the agent's parameters.
@@ -228,6 +232,7 @@ impl CampaignSpec {
             max_attempts: 1000,
             perception: None,
             crowd: None,
+            crowdnav: None,
         }
     }
 
@@ -282,6 +287,7 @@ impl CampaignSpec {
             max_attempts: 1000,
             perception: None,
             crowd: None,
+            crowdnav: None,
         }
     }
 
@@ -519,6 +525,10 @@ impl CampaignSpec {
             );
         }
         if let Some(k) = &self.crowd {
+            k.check(self)
+                .or_else(|(path, message)| err(&path, message))?;
+        }
+        if let Some(k) = &self.crowdnav {
             k.check(self)
                 .or_else(|(path, message)| err(&path, message))?;
         }

@@ -11,6 +11,17 @@ use serde::{Deserialize, Serialize};
 
 use super::error::CampaignError;
 use super::results::{FailureKind, WorldResult};
+use crate::sim::social::SocialMetrics;
+
+/// The mean of the finite `values`; `None` without one.
+fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0u64);
+    for x in values.filter(|x| x.is_finite()) {
+        sum += x;
+        n += 1;
+    }
+    (n > 0).then(|| sum / n as f64)
+}
 
 /// The summary's file name in a campaign directory.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -170,6 +181,39 @@ pub struct Summary {
     pub path_ratio: Option<Quantiles>,
     /// Quantiles of the control effort `∫‖u‖² dt`.
     pub control_effort: Option<Quantiles>,
+    /// Rate of worlds whose first certified contact was passive (the agent at rest or moving
+    /// away, docs/contacts.md).
+    #[serde(default = "no_rate")]
+    pub passive_contact: Rate,
+    /// Rate of worlds whose first certified contact was active.
+    #[serde(default = "no_rate")]
+    pub active_contact: Rate,
+    /// The passive contacts among the classified ones (`count` passive of `passive + active`).
+    #[serde(default = "no_rate")]
+    pub passive_share: Rate,
+    /// Quantiles of the smallest clearance to a human (worlds with humans), m.
+    #[serde(default)]
+    pub min_human_clearance: Option<Quantiles>,
+    /// Quantiles of the discomfort frequency (the fraction of time within 0.2 m of a human).
+    #[serde(default)]
+    pub discomfort: Option<Quantiles>,
+    /// The mean discomfort frequency over the worlds with humans.
+    #[serde(default)]
+    pub mean_discomfort: Option<f64>,
+    /// Quantiles of the path length, m.
+    #[serde(default)]
+    pub path_length: Option<Quantiles>,
+    /// Quantiles of the path irregularity (heading change per metre), rad/m.
+    #[serde(default)]
+    pub path_irregularity: Option<Quantiles>,
+    /// Quantiles of the mean squared jerk, m²/s⁶.
+    #[serde(default)]
+    pub jerk: Option<Quantiles>,
+}
+
+/// The rate of a summary written before the field existed: 0 of 0.
+fn no_rate() -> Rate {
+    Rate::new(0, 0)
 }
 
 /// Sorts results by seed and removes exact duplicates; two different results for one seed are
@@ -211,6 +255,17 @@ impl Summary {
             )
         };
         let passed = sorted.iter().filter(|r| r.passed()).count() as u64;
+        let class = |name: &str| {
+            sorted
+                .iter()
+                .filter(|r| r.contact_class.as_deref() == Some(name))
+                .count() as u64
+        };
+        let social = |f: fn(&SocialMetrics) -> Option<f64>| {
+            sorted
+                .iter()
+                .filter_map(move |r| r.social.as_ref().and_then(f))
+        };
         Ok(Self {
             worlds: n,
             first_seed: sorted.first().map(|r| r.seed),
@@ -232,6 +287,15 @@ impl Summary {
             time_to_goal: Quantiles::of(sorted.iter().filter_map(|r| r.time_to_goal)),
             path_ratio: Quantiles::of(sorted.iter().filter_map(|r| r.path_ratio)),
             control_effort: Quantiles::of(sorted.iter().filter_map(|r| r.control_effort)),
+            passive_contact: Rate::new(class("passive"), n),
+            active_contact: Rate::new(class("active"), n),
+            passive_share: Rate::new(class("passive"), class("passive") + class("active")),
+            min_human_clearance: Quantiles::of(social(|m| m.min_human_clearance)),
+            discomfort: Quantiles::of(social(|m| m.discomfort)),
+            mean_discomfort: mean(social(|m| m.discomfort)),
+            path_length: Quantiles::of(sorted.iter().filter_map(|r| r.path_length)),
+            path_irregularity: Quantiles::of(social(|m| m.path_irregularity)),
+            jerk: Quantiles::of(social(|m| m.jerk)),
         })
     }
 

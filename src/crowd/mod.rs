@@ -68,6 +68,11 @@ pub struct Crowd<const D: usize> {
     pub walls: Option<(Vector2<f64>, Vector2<f64>)>,
     /// The pedestrians.
     pub pedestrians: Vec<Pedestrian<D>>,
+    /// The time between the pedestrians' decisions, s (rounded to a whole number of steps, at
+    /// least one): the model steps once per period with that time step and the pedestrians
+    /// walk straight between its states (CrowdNav's humans decide every 0.25 s). `None`: every
+    /// step.
+    pub decision_period: Option<f64>,
 }
 
 impl<const D: usize> Crowd<D> {
@@ -122,13 +127,18 @@ impl<const D: usize> Crowd<D> {
             agent_strength: self.agent_strength,
             walls: self.walls,
         };
+        let decision_steps = self
+            .decision_period
+            .map_or(1, |p| ((p / dt).round() as usize).max(1));
         Ok((
             obstacles,
             CrowdDriver {
+                from: states.iter().map(|s| s.position).collect(),
                 model,
                 states,
                 tracks,
                 dt,
+                decision_steps,
                 scratch: Default::default(),
             },
         ))
@@ -144,11 +154,16 @@ pub struct CrowdDriver<const D: usize> {
     states: Vec<PedestrianState>,
     tracks: Vec<Arc<RwLock<Track>>>,
     dt: f64,
+    /// Steps per decision (1: the model steps every step).
+    decision_steps: usize,
+    /// The positions at the last decision (the states are those of the next one).
+    from: Vec<Vector2<f64>>,
     scratch: social_force::StepScratch,
 }
 
 impl<const D: usize> CrowdDriver<D> {
-    /// The pedestrians' current states (at the last knot of their tracks).
+    /// The pedestrians' states at the last knot of their tracks (with a decision period, at
+    /// the end of the current period).
     pub fn states(&self) -> &[PedestrianState] {
         &self.states
     }
@@ -167,23 +182,41 @@ impl<const D: usize> Driver<D> for CrowdDriver<D> {
     }
 
     /// Steps the model once, unless `[t, t + dt]` is already defined (a second call for the
-    /// same step changes nothing). The world's dt is the track's: `dt` is not used.
+    /// same step changes nothing). The world's dt is the track's: `dt` is not used. With a
+    /// decision period of `m` steps, the model steps by `m·dt` at the steps `k ≡ 0 (mod m)` and
+    /// each step appends the point `j/m` of the way (`j = 1 … m`) from the positions at the
+    /// decision to the model's next positions, with the next heading.
     fn advance(&mut self, t: f64, _dt: f64, agent: &AgentState<D>) {
         let k = (t / self.dt).round() as usize;
         if self.steps() > k {
             return;
         }
-        let seen = AgentSeen {
-            position: Vector2::new(agent.position[0], agent.position[1]),
-            velocity: Vector2::new(agent.velocity[0], agent.velocity[1]),
-        };
-        self.model
-            .step_with(&mut self.states, self.dt, Some(&seen), &mut self.scratch);
-        for (track, st) in self.tracks.iter().zip(&self.states) {
+        let m = self.decision_steps;
+        if k % m == 0 {
+            let seen = AgentSeen {
+                position: Vector2::new(agent.position[0], agent.position[1]),
+                velocity: Vector2::new(agent.velocity[0], agent.velocity[1]),
+            };
+            self.from.clear();
+            self.from.extend(self.states.iter().map(|s| s.position));
+            self.model.step_with(
+                &mut self.states,
+                self.dt * m as f64,
+                Some(&seen),
+                &mut self.scratch,
+            );
+        }
+        let j = k % m + 1;
+        for ((track, st), from) in self.tracks.iter().zip(&self.states).zip(&self.from) {
+            let position = if j == m {
+                st.position
+            } else {
+                from + (st.position - from) * (j as f64 / m as f64)
+            };
             track
                 .write()
                 .unwrap_or_else(|e| e.into_inner())
-                .push(st.position, st.heading);
+                .push(position, st.heading);
         }
     }
 }

@@ -137,6 +137,9 @@ pub struct Report {
     pub saturated_steps: u64,
     /// Length of the agent's path, m.
     pub path_length: f64,
+    /// Social-navigation metrics (docs/crowds.md); absent in reports written before them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub social: Option<crate::sim::social::SocialMetrics>,
     /// Wall-clock time of the run, s (the only non-reproducible field).
     pub wall_time_s: f64,
     /// "pass" or "fail".

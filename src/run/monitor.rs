@@ -44,6 +44,14 @@ pub struct Findings {
     pub engine_disagreement_steps: u64,
     /// Oracle queries that returned an error (counted, never fatal).
     pub oracle_errors: u64,
+    /// Smallest clearance to a human ([`crate::sim::social::is_human`]) over the samples
+    /// (the analytic closest point), m; `None` without humans.
+    pub min_human_clearance: Option<f64>,
+    /// Samples observed.
+    pub samples: u64,
+    /// Samples at which the clearance to some human was below
+    /// [`DISCOMFORT_DISTANCE`](crate::sim::social::DISCOMFORT_DISTANCE).
+    pub discomfort_samples: u64,
 }
 
 /// The oracle watching one run.
@@ -67,6 +75,8 @@ pub struct Monitor<const D: usize> {
     order: Vec<usize>,
     /// Clearances at the last observed time, per obstacle.
     last: Vec<f64>,
+    /// The indices of the obstacles that are humans.
+    humans: Vec<usize>,
     /// What was found so far.
     pub findings: Findings,
 }
@@ -83,6 +93,9 @@ where
     ) -> Self {
         let n = obstacles.len();
         let certifier = Certifier::new(&obstacles, radius, bounds.map(|b| (b.min, b.max)));
+        let humans = (0..n)
+            .filter(|&i| crate::sim::social::is_human(&obstacles[i].0))
+            .collect();
         Self {
             obstacles,
             radius,
@@ -95,6 +108,7 @@ where
             bound: Vec::with_capacity(n),
             order: Vec::with_capacity(n),
             last: vec![f64::INFINITY; n],
+            humans,
             findings: Findings::default(),
         }
     }
@@ -212,7 +226,35 @@ where
                 f.engine_disagreement_steps += 1;
             }
         }
+        self.observe_humans(p);
         min
+    }
+
+    /// The clearance to the humans at the current sample: the analytic closest point of every
+    /// human whose bounding-ball lower bound is below `max(discomfort distance, smallest human
+    /// clearance so far)` (a human beyond it can change neither the minimum nor the discomfort
+    /// count; at the first sample every human is measured).
+    fn observe_humans(&mut self, p: &SVector<f64, D>) {
+        let f = &mut self.findings;
+        f.samples += 1;
+        if self.humans.is_empty() {
+            return;
+        }
+        let limit = crate::sim::social::DISCOMFORT_DISTANCE;
+        let reach = limit.max(f.min_human_clearance.unwrap_or(f64::INFINITY));
+        let mut nearest = f64::INFINITY;
+        for &i in &self.humans {
+            if self.bound[i] >= reach {
+                continue;
+            }
+            nearest = nearest.min(self.states[i].project(p).signed_distance - self.radius);
+        }
+        if nearest < f.min_human_clearance.unwrap_or(f64::INFINITY) {
+            f.min_human_clearance = Some(nearest);
+        }
+        if nearest < limit {
+            f.discomfort_samples += 1;
+        }
     }
 
     /// Records the agent's path over the step just taken, from the last observed time; the

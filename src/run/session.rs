@@ -518,6 +518,12 @@ where
         });
         report.wall_time_s =
             self.timing.controller_s + self.timing.oracle_s + self.timing.physics_s;
+        if let Some(social) = &mut report.social {
+            let v: Vec<SVector<f64, D>> = self.samples.iter().map(|s| s.velocity).collect();
+            social.path_irregularity =
+                crate::sim::social::path_irregularity(&v, report.path_length);
+            social.jerk = crate::sim::social::mean_squared_jerk(&v, self.world.time.dt);
+        }
         report
     }
 

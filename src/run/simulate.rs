@@ -328,6 +328,15 @@ where
         max_input_norm: r.max_u,
         saturated_steps: r.saturated,
         path_length: r.path,
+        social: Some(crate::sim::social::SocialMetrics {
+            min_human_clearance: f.min_human_clearance.filter(|c| c.is_finite()),
+            discomfort: f
+                .min_human_clearance
+                .filter(|_| f.samples > 0)
+                .map(|_| f.discomfort_samples as f64 / f.samples as f64),
+            path_irregularity: None,
+            jerk: None,
+        }),
         wall_time_s: 0.0,
         verdict: Verdict::Fail,
         failures,

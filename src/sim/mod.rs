@@ -5,12 +5,14 @@
 //! - [`clearance`](mod@clearance): the agent's clearance to a set of obstacles.
 //! - [`contact_class`]: passive and active contacts ([`contact_class::classify_contact`]).
 //! - [`online`]: [`Driver`]s (crowds, perception) advanced once per step beside the agent.
+//! - [`social`]: social-navigation metrics (humans, discomfort, path irregularity, jerk).
 
 pub mod clearance;
 pub mod contact_class;
 pub mod controller;
 pub mod ode;
 pub mod online;
+pub mod social;
 
 pub use clearance::clearance;
 pub use controller::{ControlError, ControlOutput, Controller, Diagnostics, MAX_DIAGNOSTICS};

@@ -93,6 +93,10 @@ pub struct CrowdSpec {
     /// Pedestrians drawn at random (after the listed ones).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub generate: Option<GenerateSpec>,
+    /// The time between the pedestrians' decisions, s (rounded to a whole number of steps;
+    /// default null: every step; docs/crowds.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decision_period: Option<f64>,
 }
 
 /// `crowd.on_arrival`.
@@ -455,6 +459,17 @@ pub(crate) fn build<const D: usize>(
         agent_strength: spec.react_to_agent.then_some(agent_strength),
         walls,
         pedestrians,
+        decision_period: spec
+            .decision_period
+            .map(|p| {
+                c.number(
+                    "crowd.decision_period",
+                    p,
+                    p > 0.0 && p <= 1e6,
+                    "a time in (0, 1e6] s or null",
+                )
+            })
+            .transpose()?,
     };
     // Neither the agent nor its goal inside a pedestrian at t = 0.
     let (obstacles, _) = crowd
