@@ -277,3 +277,166 @@ fn contacts_are_classified_passive_when_hit_from_behind_and_active_when_driven_i
     assert_eq!(c["class"], "active", "{c}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A scene: pedestrians 1–3 walk +y at 1.25 m/s at x = 2, 4, 6, recorded at frames 0–60
+/// (every 6, at 15 frames per second: 0 to 4 s); pedestrian 9 walks −y at x = 8 from frame 24
+/// on (1.6 s), so it is recorded in only part of the window [0.8, 3.2] s.
+fn scene_positions() -> Vec<(u32, i64, f64, f64)> {
+    let mut rows = Vec::new();
+    for frame in (0..=60u32).step_by(6) {
+        let t = frame as f64 / 15.0;
+        for id in 1..=3i64 {
+            rows.push((frame, id, 2.0 * id as f64, -3.0 + 1.25 * t));
+        }
+        if frame >= 24 {
+            rows.push((frame, 9, 8.0, 3.0 - 1.1 * (t - 1.6)));
+        }
+    }
+    rows
+}
+
+fn layout(format: &str, rows: &[(u32, i64, f64, f64)]) -> String {
+    let mut s = String::new();
+    if format == "trajnet" {
+        s.push_str("{\"scene\": {\"id\": 0, \"p\": 1, \"s\": 0, \"e\": 60, \"fps\": 2.5}}\n");
+    }
+    for (f, id, x, y) in rows {
+        s.push_str(&match format {
+            "eth-obsmat" => format!(
+                "   {:.7e}   {:.7e}   {:.7e}   {:.7e}   {:.7e}   {:.7e}   {:.7e}   {:.7e}\n",
+                *f as f64, *id as f64, x, 0.0, y, 0.0, 0.0, 1.25
+            ),
+            "frame-id-x-y" => format!("{f} {id} {x} {y}\n"),
+            _ => format!("{{\"track\": {{\"f\": {f}, \"p\": {id}, \"x\": {x}, \"y\": {y}}}}}\n"),
+        });
+    }
+    s
+}
+
+/// `obstacles.csv` as (t, name, cx, cy) rows.
+fn obstacle_rows(path: &std::path::Path) -> Vec<(f64, String, f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,obstacle,name,cx,cy,angle,sx,sy"));
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].parse().unwrap(),
+                f[2].to_string(),
+                f[3].parse().unwrap(),
+                f[4].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_scene_world_reproduces_the_recorded_positions_at_the_recorded_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = scene_positions();
+    let (t0, t1) = (0.8, 3.2);
+    for format in ["eth-obsmat", "frame-id-x-y", "trajnet"] {
+        let input = dir.path().join(format!("{format}.txt"));
+        std::fs::write(&input, layout(format, &rows)).unwrap();
+        let world = dir.path().join(format!("{format}-scene.json"));
+        let (w, i) = (world.to_str().unwrap(), input.to_str().unwrap());
+        let scene = |extra: &[&str]| {
+            let mut args = vec![
+                "track",
+                "scene",
+                i,
+                "--format",
+                format,
+                "--fps",
+                "15",
+                "--window",
+                "0.8,3.2",
+                "--start",
+                "0,-5",
+                "--goal",
+                "10,5",
+                "--semi-axes",
+                "0.3,0.2",
+                "-o",
+                w,
+            ];
+            args.extend_from_slice(extra);
+            cavf(&args)
+        };
+        // Pedestrian 9 enters mid-window: refused by default, and nothing is written.
+        let out = scene(&[]);
+        assert_eq!(out.status.code(), Some(2), "{format}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("ids 9") && err.contains("part of the window"),
+            "{err}"
+        );
+        assert!(!world.exists() && !dir.path().join(format!("{format}-scene.tracks")).exists());
+        // Dropped: the three present throughout.
+        let out = scene(&["--partial", "drop"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&world).unwrap()).unwrap();
+        let names: Vec<&str> = file["obstacles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["ped1", "ped2", "ped3"]);
+        assert_eq!(file["time"]["duration"], t1 - t0);
+        // The world runs; its obstacles.csv has each pedestrian at its recorded position at
+        // every recorded frame of the window (world time frame/15 − 0.8).
+        let run = dir.path().join(format!("{format}-run"));
+        let out = cavf(&["run", w, "--out", run.to_str().unwrap()]);
+        assert!(
+            run.join("report.json").exists(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let csv = obstacle_rows(&run.join("obstacles.csv"));
+        let mut checked = 0;
+        for (frame, id, x, y) in rows.iter().filter(|r| r.1 != 9) {
+            let t = *frame as f64 / 15.0 - t0;
+            if !(-1e-9..=t1 - t0 + 1e-9).contains(&t) {
+                continue;
+            }
+            let name = format!("ped{id}");
+            let row = csv
+                .iter()
+                .find(|r| r.1 == name && (r.0 - t).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("{format}: no row of {name} at t = {t}"));
+            assert!(
+                (row.2 - x).abs() < 1e-9 && (row.3 - y).abs() < 1e-9,
+                "{format}: {name} at t = {t}: ({}, {}) vs ({x}, {y})",
+                row.2,
+                row.3
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 3 * 7, "{format}");
+        // Held: pedestrian 9 is in the world, standing at its first recorded position before
+        // it was recorded (the documented limitation), and at its recorded ones after.
+        let out = scene(&["--partial", "hold"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let run = dir.path().join(format!("{format}-held"));
+        cavf(&["run", w, "--out", run.to_str().unwrap()]);
+        let csv = obstacle_rows(&run.join("obstacles.csv"));
+        let ped9: Vec<_> = csv.iter().filter(|r| r.1 == "ped9").collect();
+        assert!(
+            ped9.iter()
+                .all(|r| r.0 > 0.8 - 1e-9 || (r.3 - 3.0).abs() < 1e-12)
+        );
+        let at = ped9.iter().find(|r| (r.0 - 1.6).abs() < 1e-9).unwrap();
+        assert!((at.3 - (3.0 - 1.1 * 0.8)).abs() < 1e-9, "{at:?}");
+    }
+}

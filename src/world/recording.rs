@@ -400,3 +400,188 @@ pub fn track_rows(points: &[(f64, f64, f64)], fps: f64, semi_axes: [f64; 2]) -> 
     }
     rows
 }
+
+/// What a scene does with a pedestrian recorded in only part of its window.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Partial {
+    /// Refuse the window (the default): a `track` obstacle cannot be absent.
+    #[default]
+    Refuse,
+    /// Keep the pedestrian: outside its recorded span it stands at its first or last recorded
+    /// pose (the track model's hold).
+    Hold,
+    /// Leave the pedestrian out of the world.
+    Drop,
+}
+
+impl FromStr for Partial {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "refuse" => Ok(Self::Refuse),
+            "hold" => Ok(Self::Hold),
+            "drop" => Ok(Self::Drop),
+            _ => Err(format!("`{s}`: expected refuse, hold or drop")),
+        }
+    }
+}
+
+/// How [`build_scene`] makes a world of a recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneOptions {
+    /// The world's name.
+    pub name: String,
+    /// Frames per second of the frame numbers: the recording's time is `frame / fps`.
+    pub fps: f64,
+    /// The window `[T0, T1]` of recording time, s; the world's time is `t = frame/fps − T0`
+    /// and its duration `T1 − T0`.
+    pub window: [f64; 2],
+    /// The agent's start and goal, m (the recording's coordinates).
+    pub start: [f64; 2],
+    /// The goal.
+    pub goal: [f64; 2],
+    /// The agent's radius, m.
+    pub radius: f64,
+    /// The world's time step, s.
+    pub dt: f64,
+    /// Every pedestrian's semi-axes `[a, b]`, a along the heading, m.
+    pub semi_axes: [f64; 2],
+    /// Pedestrians recorded in only part of the window.
+    pub partial: Partial,
+    /// The directory of the track files, relative to the world file.
+    pub tracks_dir: String,
+}
+
+/// A recorded scene: the world (its `track` motions already read) and the track files it
+/// names, each `(path relative to the world file, rows)`.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The world.
+    pub world: super::WorldFile,
+    /// The track files.
+    pub tracks: Vec<(String, Vec<TrackRow>)>,
+    /// The pedestrians recorded in only part of the window (held or dropped).
+    pub partial: Vec<i64>,
+}
+
+impl Recording {
+    /// The world of the window `options.window` (see [`build_scene`]).
+    pub fn scene(&self, options: &SceneOptions) -> Result<Scene, TrackError> {
+        build_scene(self, options)
+    }
+}
+
+/// The rows of one pedestrian in the window (world time), with whether it is recorded in only
+/// part of it; `None` when it is not recorded in the window at all. The rows run from the last
+/// frame at or before `T0` to the first at or after `T1` (when there are such frames), so that
+/// the linear interpolation between frames covers the whole window wherever the pedestrian is
+/// recorded; the headings are those of the whole recording ([`track_rows`]).
+fn window_rows(points: &[(f64, f64, f64)], o: &SceneOptions) -> Option<(Vec<TrackRow>, bool)> {
+    let [t0, t1] = o.window;
+    let times: Vec<f64> = points.iter().map(|p| p.0 / o.fps).collect();
+    let (first, last) = (times[0], times[times.len() - 1]);
+    if first > t1 || last < t0 {
+        return None;
+    }
+    let lo = times.iter().rposition(|&t| t <= t0).unwrap_or(0);
+    let hi = times
+        .iter()
+        .position(|&t| t >= t1)
+        .unwrap_or(times.len() - 1);
+    let rows = track_rows(points, o.fps, o.semi_axes);
+    let kept = (lo..=hi)
+        .map(|k| TrackRow {
+            t: times[k] - t0,
+            ..rows[k].clone()
+        })
+        .collect();
+    Some((kept, first > t0 || last < t1))
+}
+
+/// Builds the world of a recorded scene: every pedestrian recorded in the window is a `track`
+/// obstacle `ped<ID>` (file `tracks_dir/ped<ID>.csv`, linear interpolation between frames, so
+/// that at a recorded frame it is exactly at its recorded position), the agent goes from
+/// `start` to `goal`, and the world has no bounds. The track motion cannot make an obstacle
+/// absent (before its first and after its last keyframe it holds them), so a pedestrian
+/// recorded in only part of the window is refused, held or dropped as `options.partial` says
+/// (docs/recordings.md, "Scenes"). The world is validated (the agent and its goal clear of every
+/// pedestrian at t = 0) before it is returned.
+pub fn build_scene(rec: &Recording, o: &SceneOptions) -> Result<Scene, TrackError> {
+    let file = rec.file.as_str();
+    let fail = |m: String| Err(TrackError::new(file, None, None, m));
+    check_options(file, o.fps, o.semi_axes)?;
+    let [t0, t1] = o.window;
+    if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
+        return fail(format!("the window [{t0}, {t1}] s must have T0 < T1"));
+    }
+    if !(o.dt > 0.0 && o.dt <= t1 - t0) || !(o.radius >= 0.0 && o.radius.is_finite()) {
+        return fail(format!(
+            "the time step {} must be in (0, T1 − T0] and the radius {} ≥ 0",
+            o.dt, o.radius
+        ));
+    }
+    let mut tracks = Vec::new();
+    let mut partial = Vec::new();
+    let mut obstacles = Vec::new();
+    for id in rec.ids() {
+        let points: Vec<(f64, f64, f64)> = rec
+            .samples
+            .iter()
+            .filter(|s| s.id == id)
+            .map(|s| (s.frame, s.x, s.y))
+            .collect();
+        let Some((rows, part)) = window_rows(&points, o) else {
+            continue;
+        };
+        if part {
+            partial.push(id);
+            if o.partial == Partial::Drop {
+                continue;
+            }
+        }
+        let path = format!("{}/ped{id}.csv", o.tracks_dir);
+        obstacles.push(serde_json::json!({
+            "name": format!("ped{id}"),
+            "motion": { "model": "track", "file": path, "interpolation": "linear" }
+        }));
+        tracks.push((path, rows));
+    }
+    if o.partial == Partial::Refuse && !partial.is_empty() {
+        let list: Vec<String> = partial.iter().take(10).map(|i| i.to_string()).collect();
+        return fail(format!(
+            "{} pedestrians (ids {}{}) are recorded in only part of the window [{t0}, {t1}] s; a track obstacle cannot be absent (it would stand at its first or last recorded position): choose a window in which every pedestrian present is present throughout, or pass --partial hold or --partial drop",
+            partial.len(),
+            list.join(", "),
+            if partial.len() > 10 { ", ..." } else { "" }
+        ));
+    }
+    let json = serde_json::json!({
+        "name": o.name,
+        "description": format!(
+            "Recorded scene: {file}, window [{t0}, {t1}] s at {} frames/s, {} pedestrians", o.fps, tracks.len()
+        ),
+        "time": { "dt": o.dt, "duration": t1 - t0 },
+        "agent": { "position": o.start, "radius": o.radius },
+        "goal": o.goal,
+        "goal_tolerance": 0.05,
+        "field": { "d_i": 1.0, "a_i": 0.1 },
+        "obstacles": obstacles,
+    });
+    let mut world: super::WorldFile = serde_json::from_value(json)
+        .map_err(|e| TrackError::new(file, None, None, e.to_string()))?;
+    for (obstacle, (path, rows)) in world.obstacles.iter_mut().zip(&tracks) {
+        let text = super::track::write_track(rows);
+        let track = super::track::parse_track(path, &text)?;
+        if let Some(m) = obstacle.motion.as_mut() {
+            m.track = Some(std::sync::Arc::new(track));
+        }
+    }
+    world
+        .validate(&o.name)
+        .map_err(|e| TrackError::new(file, None, None, format!("the scene's world: {e}")))?;
+    Ok(Scene {
+        world,
+        tracks,
+        partial,
+    })
+}
