@@ -192,7 +192,7 @@ impl<const D: usize> Driver<D> for CrowdDriver<D> {
             return;
         }
         let m = self.decision_steps;
-        if k % m == 0 {
+        if k.is_multiple_of(m) {
             let seen = AgentSeen {
                 position: Vector2::new(agent.position[0], agent.position[1]),
                 velocity: Vector2::new(agent.velocity[0], agent.velocity[1]),

@@ -514,7 +514,7 @@ pub fn build_scene(rec: &Recording, o: &SceneOptions) -> Result<Scene, TrackErro
     if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
         return fail(format!("the window [{t0}, {t1}] s must have T0 < T1"));
     }
-    if !(o.dt > 0.0 && o.dt <= t1 - t0) || !(o.radius >= 0.0 && o.radius.is_finite()) {
+    if !(o.dt > 0.0 && o.dt <= t1 - t0 && o.radius >= 0.0 && o.radius.is_finite()) {
         return fail(format!(
             "the time step {} must be in (0, T1 − T0] and the radius {} ≥ 0",
             o.dt, o.radius
