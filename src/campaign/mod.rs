@@ -20,11 +20,13 @@
 //!   (`cavf compare`).
 //! - [`crowd`](mod@crowd): the `crowd` knobs of the crowd family and the sections they draw.
 //! - [`tune`](mod@tune): a baseline's parameters tuned on a seed range (`cavf tune`).
+//! - [`crowdnav`]: the CrowdNav circle-crossing protocol as a family.
 //! - [`error`]: the campaign errors, [`CampaignError`].
 
 pub mod compare;
 pub mod compare_figure;
 pub mod crowd;
+pub mod crowdnav;
 pub mod error;
 pub mod generate;
 pub mod histogram;
