@@ -1,9 +1,10 @@
-//! One whole step among 50 pedestrians of a crowd: the CAVF (paper's law), the crowd model
-//! (the social force step and the tracks), the oracle (the monitor's samples and the
-//! continuous-time certificate) and Rapier. The target is 50 µs per step in all.
+//! One whole step among 50 (and 200) pedestrians of a crowd: the CAVF (paper's law), the crowd
+//! model (the social force step and the tracks), the oracle (the monitor's samples and the
+//! continuous-time certificate) and Rapier. The target is 50 µs per step in all (50
+//! pedestrians).
 //!
 //! The world: a corridor 30 m × 6 m with walls, 50 pedestrians pacing both ways, the agent
-//! crossing it. Each measured step continues a run from step 100 (the crowd already walking);
+//! crossing it; for 200 pedestrians, the same density in a corridor 120 m × 6 m. Each measured step continues a run from step 100 (the crowd already walking);
 //! runs restart every 500 steps (not timed). Before timing, prints the mean split over 2000
 //! steps. Run: `cargo bench --bench crowd`.
 
@@ -22,14 +23,21 @@ use cavf::sim::ode::AgentState;
 use cavf::world::{AnyWorld, World, parse_world};
 use criterion::{Criterion, criterion_group, criterion_main};
 
-const WORLD: &str = r#"{
-  "name": "crowd50", "time": { "dt": 0.01, "duration": 60.0 },
-  "agent": { "position": [0.5, 3.0], "radius": 0.2 }, "goal": [29.5, 3.0], "goal_tolerance": 0.05,
-  "field": { "d_i": 1.0, "a_i": 0.1 },
-  "bounds": { "min": [0.0, 0.0], "max": [30.0, 6.0] },
-  "crowd": { "on_arrival": "loop",
-    "generate": { "count": 50, "seed": 11, "region": { "min": [2.0, 0.0], "max": [28.0, 6.0] } } }
-}"#;
+/// The corridor world of `count` pedestrians, `length` m long.
+fn world_text(count: usize, length: f64) -> String {
+    format!(
+        r#"{{
+  "name": "crowd{count}", "time": {{ "dt": 0.01, "duration": 60.0 }},
+  "agent": {{ "position": [0.5, 3.0], "radius": 0.2 }}, "goal": [{goal}, 3.0], "goal_tolerance": 0.05,
+  "field": {{ "d_i": 1.0, "a_i": 0.1 }},
+  "bounds": {{ "min": [0.0, 0.0], "max": [{length}, 6.0] }},
+  "crowd": {{ "on_arrival": "loop",
+    "generate": {{ "count": {count}, "seed": 11, "region": {{ "min": [2.0, 0.0], "max": [{end}, 6.0] }} }} }}
+}}"#,
+        goal = length - 0.5,
+        end = length - 2.0,
+    )
+}
 
 struct Sim {
     world: World<2>,
@@ -54,7 +62,7 @@ impl Sim {
                 .iter()
                 .filter(|(n, _)| n.starts_with("crowd["))
                 .count(),
-            50
+            world.crowd.as_ref().map_or(0, |c| c.pedestrians.len())
         );
         let state = world.initial_state();
         let rapier = Rapier2d::new(
@@ -128,19 +136,13 @@ fn cpu_time() -> Option<f64> {
     Some(ns * 1e-9)
 }
 
-fn bench(c: &mut Criterion) {
-    let AnyWorld::Two(world) = parse_world("crowd50", WORLD)
-        .unwrap()
-        .validate("crowd50")
-        .unwrap()
-    else {
-        unreachable!()
-    };
+/// Prints the mean split over 2000 steps of `world` (runs restarted every 500 steps).
+fn print_split(count: usize, world: &World<2>) {
     let mut total: Split = [0.0; 4];
     let n = 2000;
     let (mut wall, mut cpu) = (0.0, 0.0);
     for _ in 0..n / 500 {
-        let mut sim = Sim::new(&world);
+        let mut sim = Sim::new(world);
         let (w0, c0) = (Instant::now(), cpu_time());
         for _ in 0..500 {
             let s = sim.step();
@@ -165,28 +167,60 @@ fn bench(c: &mut Criterion) {
     }
     let us = |x: f64| x / n as f64 * 1e6;
     println!(
-        "\ncrowd of 50, mean per step: controller {:.2} µs, crowd {:.2} µs, oracle {:.2} µs, rapier {:.2} µs, total {:.2} µs",
+        "crowd of {count}, mean per step: controller {:.2} µs, crowd {:.2} µs, oracle {:.2} µs, rapier {:.2} µs, total {:.2} µs",
         us(total[0]),
         us(total[1]),
         us(total[2]),
         us(total[3]),
         us(total.iter().sum())
     );
-    c.bench_function("crowd/step_50_pedestrians", |b| {
-        b.iter_custom(|iters| {
-            let mut sim = Sim::new(&world);
-            let mut elapsed = Duration::ZERO;
-            for i in 0..iters {
-                if i > 0 && i % 500 == 0 {
-                    sim = Sim::new(&world);
+}
+
+fn bench(c: &mut Criterion) {
+    // CAVF_CROWD_STEPS=N: only N steps of the 50-pedestrian world after the warm-up, nothing
+    // printed or timed (for an instruction count under callgrind).
+    if let Some(steps) = std::env::var("CAVF_CROWD_STEPS")
+        .ok()
+        .and_then(|s| s.parse::<u64>().ok())
+    {
+        let mut sim = Sim::new(&corridor(50, 30.0));
+        for _ in 0..steps {
+            black_box(sim.step());
+        }
+        return;
+    }
+    for (count, length) in [(50, 30.0), (200, 120.0)] {
+        let world = corridor(count, length);
+        print_split(count, &world);
+        c.bench_function(&format!("crowd/step_{count}_pedestrians"), |b| {
+            b.iter_custom(|iters| {
+                let mut sim = Sim::new(&world);
+                let mut elapsed = Duration::ZERO;
+                for i in 0..iters {
+                    if i > 0 && i % 500 == 0 {
+                        sim = Sim::new(&world);
+                    }
+                    let start = Instant::now();
+                    black_box(sim.step());
+                    elapsed += start.elapsed();
                 }
-                let start = Instant::now();
-                black_box(sim.step());
-                elapsed += start.elapsed();
-            }
-            elapsed
-        })
-    });
+                elapsed
+            })
+        });
+    }
+}
+
+/// The validated corridor world.
+fn corridor(count: usize, length: f64) -> World<2> {
+    let name = format!("crowd{count}");
+    let AnyWorld::Two(world) = parse_world(&name, &world_text(count, length))
+        .unwrap()
+        .validate(&name)
+        .unwrap()
+    else {
+        unreachable!()
+    };
+    world
 }
 
 criterion_group!(benches, bench);

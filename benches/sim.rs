@@ -53,6 +53,16 @@ fn split(name: &str, w: &AnyWorld, backend: BackendKind) {
 }
 
 fn bench(c: &mut Criterion) {
+    // CAVF_SIM_RUN=WORLD: one run of WORLD through Rapier, nothing printed or timed (for an
+    // instruction count under callgrind).
+    if let Ok(name) = std::env::var("CAVF_SIM_RUN") {
+        let options = RunOptions {
+            backend: BackendKind::Rapier,
+            contacts: false,
+        };
+        black_box(run(&world(&name), &options).unwrap());
+        return;
+    }
     println!();
     for name in ["moving_ellipse", "multi_ellipsoid"] {
         let w = world(name);

@@ -11,7 +11,7 @@
 
 use nalgebra::SVector;
 
-use super::gradient::{GradientMode, field_derivative, time_derivative};
+use super::gradient::{GradientMode, field_and_derivative, field_derivative, time_derivative};
 use super::saturation::saturate;
 use crate::field::error::{all_finite, check};
 use crate::field::{FieldError, FieldParams, Scene};
@@ -127,10 +127,26 @@ impl<const D: usize> Cavf<D> {
         position: &SVector<f64, D>,
         velocity: &SVector<f64, D>,
     ) -> Result<ControlOutput<D>, FieldError> {
-        let h = self.scene.field(t, position, velocity)?;
+        let (h, rate) = if self.kv != 0.0 {
+            // The field and the stencil of (∇h) V in one pass (one state per obstacle).
+            let (h, mut rate) = field_and_derivative(
+                &self.scene,
+                self.gradient_mode,
+                self.gradient_step,
+                t,
+                position,
+                velocity,
+            )?;
+            if self.time_derivative {
+                rate += time_derivative(&self.scene, self.time_step, t, position, velocity)?;
+            }
+            (h, Some(rate))
+        } else {
+            (self.scene.field(t, position, velocity)?, None)
+        };
         let mut u = (h - velocity) * self.kp;
-        if self.kv != 0.0 {
-            u += self.field_rate(t, position, velocity)? * self.kv;
+        if let Some(rate) = rate {
+            u += rate * self.kv;
         }
         if !all_finite(u.as_slice()) {
             return Err(FieldError::NonFinite { what: "control", t });

@@ -79,12 +79,7 @@ pub fn field_derivative<const D: usize>(
             let center = scene.field(t, position, velocity)?;
             let plus = scene.field(t, &(position + step), velocity)?;
             let minus = scene.field(t, &(position - step), velocity)?;
-            let (a, b) = (plus - center, center - minus);
-            let (na, nb) = (a.norm(), b.norm());
-            if na.max(nb) <= JUMP_RATIO * na.min(nb) {
-                return Ok((plus - minus) * (speed / (2.0 * delta)));
-            }
-            Ok(a.zip_map(&b, minmod) * (speed / delta))
+            Ok(jump_limited(&center, &plus, &minus, speed, delta))
         }
         GradientMode::Jacobian => {
             let mut out = SVector::zeros();
@@ -102,6 +97,54 @@ pub fn field_derivative<const D: usize>(
             Ok(out)
         }
     }
+}
+
+/// The [`GradientMode::JumpLimited`] quotient from `h` at `P`, `P + δV̂` and `P − δV̂`.
+#[inline]
+fn jump_limited<const D: usize>(
+    center: &SVector<f64, D>,
+    plus: &SVector<f64, D>,
+    minus: &SVector<f64, D>,
+    speed: f64,
+    delta: f64,
+) -> SVector<f64, D> {
+    let (a, b) = (plus - center, center - minus);
+    let (na, nb) = (a.norm(), b.norm());
+    if na.max(nb) <= JUMP_RATIO * na.min(nb) {
+        return (plus - minus) * (speed / (2.0 * delta));
+    }
+    a.zip_map(&b, minmod) * (speed / delta)
+}
+
+/// `h(t, P)` and `(∇h) V`, the values of [`Scene::field`] and [`field_derivative`] bit for
+/// bit (and the first of their errors, in that order). The stencil along `V̂` is one pass of
+/// [`Scene::fields`] over the points `P`, `P + δV̂`, `P − δV̂`: each obstacle's state at `t`
+/// is computed once for the three evaluations.
+#[inline]
+pub fn field_and_derivative<const D: usize>(
+    scene: &Scene<D>,
+    mode: GradientMode,
+    delta: f64,
+    t: f64,
+    position: &SVector<f64, D>,
+    velocity: &SVector<f64, D>,
+) -> Result<(SVector<f64, D>, SVector<f64, D>), FieldError> {
+    let speed = velocity.norm();
+    if mode == GradientMode::Jacobian || speed == 0.0 {
+        let h = scene.field(t, position, velocity)?;
+        let rate = field_derivative(scene, mode, delta, t, position, velocity)?;
+        return Ok((h, rate));
+    }
+    let step = velocity * (delta / speed);
+    let [center, plus, minus] =
+        scene.fields(t, &[*position, position + step, position - step], velocity);
+    let (center, plus, minus) = (center?, plus?, minus?);
+    let rate = if mode == GradientMode::Directional {
+        (plus - minus) * (speed / (2.0 * delta))
+    } else {
+        jump_limited(&center, &plus, &minus, speed, delta)
+    };
+    Ok((center, rate))
 }
 
 /// `∂h/∂t ≈ (h(P, t + τ) − h(P, t − τ))/(2τ)`.

@@ -1,6 +1,7 @@
 //! Crowds: pedestrians moved by the social force model, each an elliptical obstacle.
 //!
 //! - [`social_force`]: the model of Helbing & Molnár (1995) and its semi-implicit Euler step;
+//! - [`neighbours`]: the cell list that finds the pairs the social force's cutoff keeps;
 //! - [`pedestrian_motion`]: the [`Motion`](crate::geometry::motion::Motion) of one pedestrian,
 //!   the piecewise-linear path through its states, with its exact rates and speed bound;
 //! - [`CrowdDriver`]: the [`Driver`] that advances the model once per step, knowing the agent's
@@ -10,6 +11,7 @@
 //! run calls [`Crowd::build`], which makes fresh tracks, so a world run twice runs the same.
 //! The math, the in-step motion and what the certificate covers are in docs/crowds.md.
 
+pub mod neighbours;
 pub mod pedestrian_motion;
 pub mod social_force;
 

@@ -68,17 +68,25 @@ impl Track {
     /// At a knot, the segment that starts there; beyond the ends, the first or last segment.
     fn locate(&self, t: f64) -> (usize, f64) {
         let m = self.points.len() - 1;
-        let guess = (t / self.dt).floor();
+        // ⌊t/dt⌋ (a cast truncates, which is the floor of a positive number), then corrected
+        // by at most a step or two: the first test is outside the loops, which the compiler
+        // would otherwise vectorise at a cost of hundreds of instructions per call.
+        let guess = t / self.dt;
         let mut k = if guess > 0.0 {
             (guess as usize).min(m - 1)
         } else {
             0
         };
-        while k > 0 && t < self.knot(k) {
+        if k > 0 && t < self.knot(k) {
             k -= 1;
-        }
-        while k + 1 < m && t >= self.knot(k + 1) {
+            while k > 0 && t < self.knot(k) {
+                k -= 1;
+            }
+        } else if k + 1 < m && t >= self.knot(k + 1) {
             k += 1;
+            while k + 1 < m && t >= self.knot(k + 1) {
+                k += 1;
+            }
         }
         let (a, b) = (self.knot(k), self.knot(k + 1));
         (k, (t - a) / (b - a))
@@ -87,8 +95,11 @@ impl Track {
     /// The segment holding `t` from the left (a knot belongs to the segment that ends there).
     fn locate_left(&self, t: f64) -> usize {
         let (mut k, _) = self.locate(t);
-        while k > 0 && t <= self.knot(k) {
+        if k > 0 && t <= self.knot(k) {
             k -= 1;
+            while k > 0 && t <= self.knot(k) {
+                k -= 1;
+            }
         }
         k
     }

@@ -22,6 +22,8 @@
 
 use nalgebra::Vector2;
 
+use super::neighbours::{self, CellList};
+
 /// The model's parameters (defaults: the paper's values).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SocialForceParams {
@@ -123,10 +125,22 @@ pub fn elliptical_repulsion(
     strength: f64,
     sigma: f64,
 ) -> Vector2<f64> {
+    repulsion_parts(r, r.norm(), y, y.norm_squared(), strength, sigma)
+}
+
+/// [`elliptical_repulsion`] with `‖r‖` and `‖y‖²` given.
+#[inline]
+fn repulsion_parts(
+    r: &Vector2<f64>,
+    norm_r: f64,
+    y: &Vector2<f64>,
+    s2: f64,
+    strength: f64,
+    sigma: f64,
+) -> Vector2<f64> {
     let ry = r - y;
-    let (nr, nry) = (r.norm().max(1e-12), ry.norm().max(1e-12));
+    let (nr, nry) = (norm_r.max(1e-12), ry.norm().max(1e-12));
     let a = nr + nry;
-    let s2 = y.norm_squared();
     let b = (0.5 * (a * a - s2).max(0.0).sqrt()).max(1e-6);
     let v = strength * (-b / sigma).exp();
     let grad_b = (r / nr + ry / nry) * (a / (4.0 * b));
@@ -183,7 +197,9 @@ impl SocialForce {
     }
 
     /// The acceleration of pedestrian `i` (eq. (8)) in the crowd `states`, with its goal index
-    /// and stop flag already updated, and the direction `e_α` it wants to walk in.
+    /// and stop flag already updated, and the direction `e_α` it wants to walk in. Every pair
+    /// is visited (the reference of [`SocialForce::step`], which visits only the candidates of
+    /// a cell list and gives the same sum bit for bit).
     ///
     /// `reach[j]`, when given, is `(‖v_j‖ Δt + cutoff)²` (see [`SocialForce::reach`]): pairs
     /// farther apart are skipped without computing `b`, as the cutoff would skip them.
@@ -194,7 +210,23 @@ impl SocialForce {
         agent: Option<&AgentSeen>,
         reach: Option<&[f64]>,
     ) -> Vector2<f64> {
-        let p = &self.params;
+        let (mut a, e) = self.driving(i, states);
+        let me = states[i].position;
+        for (j, other) in states.iter().enumerate() {
+            if j == i {
+                continue;
+            }
+            let source = Source::of(other, &self.params);
+            let reach = reach.and_then(|reach| reach.get(j)).copied();
+            if let Some(f) = self.repulsion_from(&me, &e, &source, reach) {
+                a += f;
+            }
+        }
+        self.others(i, states, &e, agent, a)
+    }
+
+    /// The driving term `(v⁰ e − v)/τ` of pedestrian `i` (eq. (2)) and its direction `e_α`.
+    fn driving(&self, i: usize, states: &[PedestrianState]) -> (Vector2<f64>, Vector2<f64>) {
         let me = &states[i];
         let info = &self.pedestrians[i];
         let heading = Vector2::new(me.heading.cos(), me.heading.sin());
@@ -210,37 +242,52 @@ impl SocialForce {
                 (Vector2::zeros(), heading)
             }
         };
-        let mut a = (desired - me.velocity) / p.tau;
-        let cut2 = p.cutoff * p.cutoff;
-        for (j, other) in states.iter().enumerate() {
-            if j == i {
-                continue;
-            }
-            let r = me.position - other.position;
-            let nr2 = r.norm_squared();
-            // A fast path of the test below: ‖r‖ > s + cutoff implies ‖r‖(‖r‖ − s) > cutoff².
-            if let Some(reach) = reach.and_then(|reach| reach.get(j))
-                && nr2 > *reach
-            {
-                continue;
-            }
-            let y = other.velocity * p.step_time;
-            // b ≥ √(‖r‖(‖r‖ − s)) when ‖r‖ > s (from ‖r − y‖ ≥ ‖r‖ − s).
-            let s = y.norm();
-            if nr2 > s * s {
-                let nr = nr2.sqrt();
-                if nr * (nr - s) > cut2 {
-                    continue;
-                }
-            }
-            let f = elliptical_repulsion(&r, &y, p.strength, p.sigma);
-            a += f * self.weight(&e, &f);
+        ((desired - me.velocity) / self.params.tau, e)
+    }
+
+    /// The weighted repulsion of `source` on a pedestrian at `me` walking along `e`, or `None`
+    /// when the cutoff skips the pair: beyond `reach` (when given, `(s + cutoff)²`), or when
+    /// `b ≥ √(‖r‖(‖r‖ − s)) > cutoff` (from `‖r − y‖ ≥ ‖r‖ − s`, when `‖r‖ > s`).
+    #[inline]
+    fn repulsion_from(
+        &self,
+        me: &Vector2<f64>,
+        e: &Vector2<f64>,
+        source: &Source,
+        reach: Option<f64>,
+    ) -> Option<Vector2<f64>> {
+        let p = &self.params;
+        let r = me - source.position;
+        let nr2 = r.norm_squared();
+        // A fast path of the test below: ‖r‖ > s + cutoff implies ‖r‖(‖r‖ − s) > cutoff².
+        if reach.is_some_and(|reach| nr2 > reach) {
+            return None;
         }
+        let s = source.s;
+        let nr = nr2.sqrt();
+        if nr2 > s * s && nr * (nr - s) > p.cutoff * p.cutoff {
+            return None;
+        }
+        let f = repulsion_parts(&r, nr, &source.y, source.s2, p.strength, p.sigma);
+        Some(f * self.weight(e, &f))
+    }
+
+    /// `a` plus the repulsions of the agent (when the crowd reacts to it) and of the walls.
+    fn others(
+        &self,
+        i: usize,
+        states: &[PedestrianState],
+        e: &Vector2<f64>,
+        agent: Option<&AgentSeen>,
+        mut a: Vector2<f64>,
+    ) -> Vector2<f64> {
+        let p = &self.params;
+        let me = &states[i];
         if let (Some(agent), Some(strength)) = (agent, self.agent_strength) {
             let r = me.position - agent.position;
             let y = agent.velocity * p.step_time;
             let f = elliptical_repulsion(&r, &y, strength, p.sigma);
-            a += f * self.weight(&e, &f);
+            a += f * self.weight(e, &f);
         }
         if let Some((lo, hi)) = &self.walls {
             for axis in 0..2 {
@@ -251,7 +298,7 @@ impl SocialForce {
                     let mut f = Vector2::zeros();
                     f[axis] =
                         sign * p.wall_strength / p.wall_range * (-d.max(0.0) / p.wall_range).exp();
-                    a += f * self.weight(&e, &f);
+                    a += f * self.weight(e, &f);
                 }
             }
         }
@@ -266,6 +313,56 @@ impl SocialForce {
             let r = (st.velocity * self.params.step_time).norm() + self.params.cutoff;
             r * r
         }));
+    }
+
+    /// The accelerations of every pedestrian into `scratch.accelerations`: each the sum of
+    /// [`SocialForce::acceleration`], over the candidates of a cell list of radius
+    /// `max_j (s_j + cutoff)` (every pair when the cutoff is infinite).
+    fn accelerations(
+        &self,
+        states: &[PedestrianState],
+        agent: Option<&AgentSeen>,
+        scratch: &mut StepScratch,
+    ) {
+        let p = &self.params;
+        scratch.sources.clear();
+        scratch
+            .sources
+            .extend(states.iter().map(|st| Source::of(st, p)));
+        let radius = scratch
+            .sources
+            .iter()
+            .map(|s| s.s + p.cutoff)
+            .fold(0.0, f64::max);
+        scratch.positions.clear();
+        scratch
+            .positions
+            .extend(states.iter().map(|st| st.position));
+        let grid = scratch.cells.build(&scratch.positions, radius);
+        scratch.mask.clear();
+        scratch.mask.resize(states.len().div_ceil(64), 0);
+        scratch.accelerations.clear();
+        for i in 0..states.len() {
+            let (mut a, e) = self.driving(i, states);
+            let me = states[i].position;
+            let mut add = |j: usize| {
+                let source = &scratch.sources[j];
+                if j != i
+                    && let Some(f) = self.repulsion_from(&me, &e, source, Some(source.reach))
+                {
+                    a += f;
+                }
+            };
+            if grid {
+                scratch.mask.fill(0);
+                scratch.cells.candidates(i, &mut scratch.mask);
+                neighbours::set_bits(&scratch.mask).for_each(&mut add);
+            } else {
+                (0..states.len()).for_each(&mut add);
+            }
+            let a = self.others(i, states, &e, agent, a);
+            scratch.accelerations.push(a);
+        }
     }
 
     /// One step of semi-implicit Euler from the states at `t_k`: goals are updated (arrival),
@@ -290,12 +387,7 @@ impl SocialForce {
             states[i].goal = goal;
             states[i].stopped = stopped;
         }
-        self.reach(states, &mut scratch.reach);
-        scratch.accelerations.clear();
-        for i in 0..states.len() {
-            let a = self.acceleration(i, states, agent, Some(&scratch.reach));
-            scratch.accelerations.push(a);
-        }
+        self.accelerations(states, agent, scratch);
         for (i, (st, a)) in states.iter_mut().zip(&scratch.accelerations).enumerate() {
             let mut v = st.velocity + a * dt;
             let v_max = self.params.max_speed_factor * self.pedestrians[i].desired_speed;
@@ -315,8 +407,38 @@ impl SocialForce {
 /// Buffers of [`SocialForce::step_with`].
 #[derive(Clone, Debug, Default)]
 pub struct StepScratch {
-    reach: Vec<f64>,
+    sources: Vec<Source>,
+    positions: Vec<Vector2<f64>>,
+    cells: CellList,
+    mask: Vec<u64>,
     accelerations: Vec<Vector2<f64>>,
+}
+
+/// What the repulsion of one pedestrian needs, computed once per step: its position, the
+/// step `y = v Δt` of its ellipse, `s = ‖y‖`, `s²` and the reach `(s + cutoff)²`.
+#[derive(Clone, Copy, Debug)]
+struct Source {
+    position: Vector2<f64>,
+    y: Vector2<f64>,
+    s: f64,
+    s2: f64,
+    reach: f64,
+}
+
+impl Source {
+    fn of(st: &PedestrianState, p: &SocialForceParams) -> Self {
+        let y = st.velocity * p.step_time;
+        let s2 = y.norm_squared();
+        let s = s2.sqrt();
+        let r = s + p.cutoff;
+        Self {
+            position: st.position,
+            y,
+            s,
+            s2,
+            reach: r * r,
+        }
+    }
 }
 
 /// `target + 2πn` nearest to `previous` (the difference wrapped into `[−π, π]`).
@@ -329,4 +451,72 @@ pub fn unwrap_towards(previous: f64, target: f64) -> f64 {
         d += TAU;
     }
     previous + d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A crowd of `n` pedestrians from a flat list of numbers in `[0, 1)`.
+    fn crowd(n: usize, u: &[f64], side: f64, cutoff: f64) -> (SocialForce, Vec<PedestrianState>) {
+        let at = |k: usize| u[k % u.len()];
+        let mut states = Vec::new();
+        let mut goals = Vec::new();
+        for i in 0..n {
+            let k = 7 * i;
+            states.push(PedestrianState {
+                position: Vector2::new(at(k) * side, at(k + 1) * side * 0.3),
+                velocity: Vector2::new(at(k + 2) * 3.0 - 1.5, at(k + 3) * 3.0 - 1.5),
+                heading: at(k + 4) * 6.0 - 3.0,
+                goal: 0,
+                stopped: at(k + 5) < 0.1,
+            });
+            goals.push(PedestrianGoals {
+                goals: vec![Vector2::new(at(k + 6) * side, at(k) * side * 0.3)],
+                desired_speed: 1.0 + at(k + 3),
+            });
+        }
+        let model = SocialForce {
+            params: SocialForceParams {
+                cutoff,
+                ..SocialForceParams::default()
+            },
+            pedestrians: goals,
+            on_arrival: OnArrival::Loop,
+            agent_strength: Some(1.5),
+            walls: Some((Vector2::zeros(), Vector2::new(side, side * 0.3))),
+        };
+        (model, states)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The cell list visits the pairs the all-pairs loop keeps, in the same order: the
+        /// accelerations are equal bit for bit.
+        #[test]
+        fn the_cell_list_sum_is_the_all_pairs_sum_bit_for_bit(
+            n in 1usize..150,
+            u in proptest::collection::vec(0.0f64..1.0, 64..256),
+            side in 0.5f64..200.0,
+            cutoff in prop_oneof![Just(4.5), Just(f64::INFINITY), 0.01f64..10.0],
+        ) {
+            let (model, states) = crowd(n, &u, side, cutoff);
+            let agent = AgentSeen {
+                position: Vector2::new(side * 0.5, side * 0.1),
+                velocity: Vector2::new(1.0, -0.5),
+            };
+            let mut scratch = StepScratch::default();
+            model.accelerations(&states, Some(&agent), &mut scratch);
+            let mut reach = Vec::new();
+            model.reach(&states, &mut reach);
+            for i in 0..n {
+                let all = model.acceleration(i, &states, Some(&agent), Some(&reach));
+                let fast = scratch.accelerations[i];
+                prop_assert_eq!(all.x.to_bits(), fast.x.to_bits());
+                prop_assert_eq!(all.y.to_bits(), fast.y.to_bits());
+            }
+        }
+    }
 }

@@ -125,10 +125,39 @@ impl<const D: usize> ObstacleField<D> {
         variant: &FieldVariant,
     ) -> ObstacleTerm<D> {
         let state = self.obstacle.at(t);
-        let proj = routine.project(&state, position);
+        self.term_at(
+            &state,
+            t,
+            position,
+            velocity,
+            dest,
+            agent_radius,
+            max_input,
+            routine,
+            variant,
+        )
+    }
+
+    /// As [`ObstacleField::term_with`], with the obstacle's state at `t` given (`state` must
+    /// be `self.obstacle.at(t)`): several points at one instant share one state.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn term_at(
+        &self,
+        state: &ObstacleState<D>,
+        t: f64,
+        position: &SVector<f64, D>,
+        velocity: &SVector<f64, D>,
+        dest: &Destination<D>,
+        agent_radius: f64,
+        max_input: Option<f64>,
+        routine: ProjectionRoutine,
+        variant: &FieldVariant,
+    ) -> ObstacleTerm<D> {
+        let proj = routine.project(state, position);
         let n = proj.normal;
         let v_b = if variant.expansion_times_t {
-            boundary_velocity_scaled_expansion(&state, &proj.point, t)
+            boundary_velocity_scaled_expansion(state, &proj.point, t)
         } else {
             state.boundary_velocity(&proj.point)
         };

@@ -245,19 +245,50 @@ impl<const D: usize> Scene<D> {
                 v,
             );
             visit(&term);
-            if v.nan_inside
-                && acc.inside.is_none()
-                && term.signed_distance - self.agent_radius <= 0.0
-            {
-                acc.inside = Some(k);
-            }
-            if v.influence_only_weights && !term.in_influence {
-                continue;
-            }
-            acc.sum
-                .add(term.distance, term.in_influence.then_some(&term.h));
+            acc.add(k, &term, self.agent_radius, v);
         }
         (acc.sum.finish(&dest.h_f), acc, dest)
+    }
+
+    /// The field at each of `N` points at one time `t`, each result the one [`Scene::field`]
+    /// gives at that point, bit for bit. One pass over the obstacles: each obstacle's state at
+    /// `t` is computed once and shared by the points (the gradient stencil's evaluations).
+    #[inline]
+    pub fn fields<const N: usize>(
+        &self,
+        t: f64,
+        positions: &[SVector<f64, D>; N],
+        velocity: &SVector<f64, D>,
+    ) -> [Result<SVector<f64, D>, FieldError>; N] {
+        let v = &self.variant;
+        let p = if v.unscaled_destination { 0.0 } else { self.p };
+        let dests = positions.map(|q| Destination::new(&self.goal, &q, p));
+        let mut accs: [Accumulated<D>; N] = std::array::from_fn(|_| Accumulated {
+            sum: WeightedSum::new(),
+            inside: None,
+        });
+        for (k, obstacle) in self.obstacles.iter().enumerate() {
+            let state = obstacle.obstacle.at(t);
+            for ((position, dest), acc) in positions.iter().zip(&dests).zip(&mut accs) {
+                let term = obstacle.term_at(
+                    &state,
+                    t,
+                    position,
+                    velocity,
+                    dest,
+                    self.agent_radius,
+                    self.max_input,
+                    self.routine,
+                    v,
+                );
+                acc.add(k, &term, self.agent_radius, v);
+            }
+        }
+        std::array::from_fn(|n| {
+            let h = accs[n].sum.finish(&dests[n].h_f);
+            self.inside_check(&accs[n], t)?;
+            finite(h, t)
+        })
     }
 }
 
@@ -266,6 +297,21 @@ impl<const D: usize> Scene<D> {
 struct Accumulated<const D: usize> {
     sum: WeightedSum<D>,
     inside: Option<usize>,
+}
+
+impl<const D: usize> Accumulated<D> {
+    /// Adds the term of obstacle `k`.
+    #[inline]
+    fn add(&mut self, k: usize, term: &ObstacleTerm<D>, agent_radius: f64, v: &FieldVariant) {
+        if v.nan_inside && self.inside.is_none() && term.signed_distance - agent_radius <= 0.0 {
+            self.inside = Some(k);
+        }
+        if v.influence_only_weights && !term.in_influence {
+            return;
+        }
+        self.sum
+            .add(term.distance, term.in_influence.then_some(&term.h));
+    }
 }
 
 /// `h` if all its components are finite, else [`FieldError::NonFinite`].
