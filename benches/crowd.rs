@@ -177,13 +177,18 @@ fn print_split(count: usize, world: &World<2>) {
 }
 
 fn bench(c: &mut Criterion) {
-    // CAVF_CROWD_STEPS=N: only N steps of the 50-pedestrian world after the warm-up, nothing
-    // printed or timed (for an instruction count under callgrind).
+    // CAVF_CROWD_STEPS=N: only N steps after the warm-up, of the 50-pedestrian world (or of
+    // the 200-pedestrian one with CAVF_CROWD_COUNT=200), nothing printed or timed (for an
+    // instruction count under callgrind).
     if let Some(steps) = std::env::var("CAVF_CROWD_STEPS")
         .ok()
         .and_then(|s| s.parse::<u64>().ok())
     {
-        let mut sim = Sim::new(&corridor(50, 30.0));
+        let world = match std::env::var("CAVF_CROWD_COUNT").as_deref() {
+            Ok("200") => corridor(200, 120.0),
+            _ => corridor(50, 30.0),
+        };
+        let mut sim = Sim::new(&world);
         for _ in 0..steps {
             black_box(sim.step());
         }

@@ -33,6 +33,8 @@ pub struct CellList {
     members: Vec<usize>,
     /// The cell of each pedestrian, `(cx, cy)`.
     cell: Vec<(usize, usize)>,
+    /// The next free slot of each cell while sorting.
+    next: Vec<usize>,
 }
 
 impl CellList {
@@ -88,11 +90,12 @@ impl CellList {
         }
         self.members.clear();
         self.members.resize(positions.len(), 0);
-        let mut next = self.start.clone();
+        self.next.clear();
+        self.next.extend_from_slice(&self.start);
         for (i, &(cx, cy)) in self.cell.iter().enumerate() {
             let c = cy * nx + cx;
-            self.members[next[c]] = i;
-            next[c] += 1;
+            self.members[self.next[c]] = i;
+            self.next[c] += 1;
         }
         true
     }
