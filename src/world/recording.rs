@@ -572,7 +572,7 @@ pub fn build_scene(rec: &Recording, o: &SceneOptions) -> Result<Scene, TrackErro
     for (obstacle, (path, rows)) in world.obstacles.iter_mut().zip(&tracks) {
         let text = super::track::write_track(rows);
         let track = super::track::parse_track(path, &text)?;
-        if let Some(m) = obstacle.motion.as_mut() {
+        if let Some(super::motion::MotionSpec::Track(m)) = obstacle.motion.as_mut() {
             m.track = Some(std::sync::Arc::new(track));
         }
     }
