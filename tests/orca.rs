@@ -205,7 +205,9 @@ fn orca_passes_a_head_on_moving_obstacle() {
 #[test]
 fn orca_in_3d_is_a_clear_error() {
     let w = with_orca(load("ellipsoid", builtin("ellipsoid").unwrap()));
-    let e = run(&w, &options()).err().expect("ORCA is 2D only");
+    let Err(e) = run(&w, &options()) else {
+        panic!("ORCA is 2D only")
+    };
     let message = e.to_string();
     assert!(
         message.contains("dimension") && message.contains("2D"),
@@ -232,8 +234,7 @@ fn orca_parameters_are_validated_with_their_names() {
         "controller": {"kind": "orca", "time_horizon": -1.0}}"#;
     let e = parse_world("t", text)
         .and_then(|f| f.validate("t").map(|_| ()))
-        .err()
-        .expect("a negative horizon is refused");
+        .expect_err("a negative horizon is refused");
     assert!(e.to_string().contains("time_horizon"), "{e}");
     let unknown = r#"{"name": "t", "time": {"dt": 0.01, "duration": 1.0},
         "agent": {"position": [0.0, 0.0]}, "goal": [1.0, 0.0],
