@@ -360,7 +360,8 @@ mod tests {
         assert!(objective(10, 9, Some(1e12), Some(1.0)) < objective(10, 8, Some(0.0), Some(1.0)));
         assert!(objective(10, 9, Some(1.0), Some(1.0)) < objective(10, 9, Some(2.0), Some(1.0)));
         assert_eq!(round4(1234.567), 1235.0);
-        assert_eq!(round4(0.012_345_6), 0.01235);
+        // 4 significant digits, up to the binary representation of the scaled product.
+        assert!((round4(0.012_345_6) - 0.01235).abs() < 1e-15);
     }
 
     #[test]
