@@ -18,8 +18,8 @@
 //! - without the tail effect (KZB 2012, eq. 13, the default), `λ_r = 1` when the relative
 //!   velocity leaves the obstacle (`n_k·(f − ξ̇_o) ≥ 0`);
 //! - inverse-distance weights, squared, `w_k = (Γ_k − 1)⁻² / Σ_j (Γ_j − 1)⁻²` (the power 2 is
-//!   cavf's choice; Huber's library normalises `(Γ_k − 1)^(−p)` with `p = 1` by default); the
-//!   obstacles with `Γ = 1` share the weight when there are some;
+//!   cavf's choice for this variant; Huber's library normalises `(Γ_k − 1)⁻¹`, see
+//!   [`huber`]); the obstacles with `Γ = 1` share the weight when there are some;
 //! - moving obstacles through the relative velocity (KZB 2012, eq. 21–23):
 //!   `v_d = M̄ (f − ξ̇_o) + ξ̇_o`, `M̄ = Π_k M_k`, `ξ̇_o = Σ_k w_k V_b,k`, where `V_b,k` is the
 //!   velocity of obstacle k's closest boundary point (translation, rotation and growth,
@@ -37,8 +37,19 @@
 //! - tracked by `u = k (v_d − V) + v̇_d`, with `v̇_d = ∂v_d/∂t + (∇v_d) V` by the central
 //!   difference `(v_d(t + τ, P + τV) − v_d(t − τ, P − τV)) / 2τ`, saturated to `ū`.
 //!
+//! Two variants (`"variant"` of the `controller` section):
+//!
+//! - `"kzb"` (the default), the form above: KZB 2012's `Γ` and its weights inside the
+//!   eigenvalues, the product of the modulations, the boundary point's velocity;
+//! - `"huber"`, the modulation of Huber's library (`dynamic_obstacle_avoidance`), in
+//!   [`huber`]: its distance-based `Γ`, weights of power 1, each obstacle's modulation combined
+//!   by a directional weighted mean, and its own treatment of moving obstacles. Its velocities
+//!   equal the library's to 1e-9 (`tests/huber.rs`).
+//!
 //! Defaults: `ρ = 1` (both papers), `k_f = 1 s⁻¹` (KZB 2012's `f = −(ξ − ξ*)`), tracking gain
 //! `k = 3 s⁻¹` (the CAVF's `kp`), no tail effect, `τ = 10⁻⁴ s`.
+
+mod huber;
 
 use nalgebra::SVector;
 
@@ -50,6 +61,19 @@ use crate::sim::controller::{ControlError, ControlOutput, Controller, Diagnostic
 
 /// The exponent `q` of the boundary's `Γ = 1/‖(P − c) ⊘ h‖_q` (module docs).
 pub const BOUNDARY_NORM: f64 = 16.0;
+
+/// Which modulation (module docs): KZB's form or the one of Huber's library.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModulationVariant {
+    /// Khansari-Zadeh & Billard 2012: `Γ = ‖y ⊘ a‖²`, squared weights inside the eigenvalues,
+    /// the product of the modulations.
+    #[default]
+    Kzb,
+    /// Huber's `dynamic_obstacle_avoidance` library: the distance-based `Γ`, weights of power
+    /// 1, the directional weighted mean of the modulations, its treatment of moving obstacles.
+    Huber,
+}
 
 /// Parameters of the modulation (module docs).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -65,6 +89,8 @@ pub struct ModulationParams {
     pub tail_effect: bool,
     /// Step `τ > 0` of the central difference of `v̇_d`, s.
     pub time_step: f64,
+    /// The modulation's form: `kzb` (the default) or `huber`.
+    pub variant: ModulationVariant,
 }
 
 impl Default for ModulationParams {
@@ -75,6 +101,7 @@ impl Default for ModulationParams {
             tracking_gain: 3.0,
             tail_effect: false,
             time_step: 1e-4,
+            variant: ModulationVariant::Kzb,
         }
     }
 }
@@ -197,14 +224,30 @@ impl<const D: usize> Modulation<D> {
         if self.obstacles.is_empty() && self.domain.is_none() {
             return (f, f64::INFINITY);
         }
+        let huber = self.params.variant == ModulationVariant::Huber;
         let mut parts: Vec<Part<D>> = Vec::with_capacity(self.obstacles.len() + 1);
-        parts.extend(self.obstacles.iter().map(|o| self.part(o, t, position)));
+        parts.extend(self.obstacles.iter().map(|o| {
+            if huber {
+                self.huber_part(o, t, position)
+            } else {
+                self.part(o, t, position)
+            }
+        }));
         if let Some(d) = &self.domain {
             parts.extend(self.boundary_part(d, position));
         }
         if parts.is_empty() {
             return (f, f64::INFINITY);
         }
+        let min_gamma = parts.iter().map(|q| q.gamma).fold(f64::INFINITY, f64::min);
+        if huber {
+            return (self.huber_combine(&parts, f), min_gamma);
+        }
+        (self.kzb_combine(&parts, f), min_gamma)
+    }
+
+    /// KZB's combination of the parts at P with the nominal velocity `f` (module docs).
+    fn kzb_combine(&self, parts: &[Part<D>], f: SVector<f64, D>) -> SVector<f64, D> {
         // Inverse-distance weights; obstacles touched (Γ = 1) take the whole weight.
         let touching = parts.iter().filter(|q| q.gamma <= 1.0).count();
         let weight = |q: &Part<D>| -> f64 {
@@ -224,10 +267,8 @@ impl<const D: usize> Modulation<D> {
             parts.iter().map(weight).sum()
         };
         let mut obstacle_velocity = SVector::<f64, D>::zeros();
-        let mut min_gamma = f64::INFINITY;
-        for q in &parts {
+        for q in parts {
             obstacle_velocity += q.velocity * (weight(q) / total);
-            min_gamma = min_gamma.min(q.gamma);
         }
         let relative = f - obstacle_velocity;
         let mut g = relative;
@@ -247,7 +288,7 @@ impl<const D: usize> Modulation<D> {
             let alpha = q.normal.dot(&g) / q.normal.dot(&q.reference);
             g = g * lambda_e + q.reference * ((lambda_r - lambda_e) * alpha);
         }
-        (g + obstacle_velocity, min_gamma)
+        g + obstacle_velocity
     }
 }
 

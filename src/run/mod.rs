@@ -22,6 +22,7 @@ pub mod backend;
 pub mod deadline;
 pub mod error;
 pub mod euler;
+pub mod evaluate;
 pub mod file;
 pub mod monitor;
 pub mod ode;
