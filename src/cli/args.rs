@@ -35,8 +35,12 @@ pub enum Command {
         after_help = "Examples:\n  cavf validate\n  cavf validate walls my_world.json --json\n\nExit codes: 0 every verdict is the expected one; 1 some verdict is not (each such world is\nlisted under the table); 2 bad input (the message names the file and the JSON path)."
     )]
     Validate(ValidateArgs),
-    /// Draw the field of a 2D world as arrows at a time t (SVG).
-    #[command(after_help = "Example:\n  cavf field moving_ellipse --time 1.5 --out field.svg")]
+    /// Draw the field of a 2D world as arrows at a time t (SVG), or write a controller's
+    /// numbers on a grid (CSV).
+    #[command(
+        after_help = "Examples:\n  cavf field moving_ellipse --time 1.5 --out field.svg\n  \
+                      cavf field moving_ellipse --controller modulation --time 1.5 --csv field.csv"
+    )]
     Field(FieldArgs),
     /// Run many seeded random worlds (a campaign spec, or the built-in default of a dimension)
     /// in parallel through Rapier and the oracle; write results.jsonl, summary.json, a
@@ -193,11 +197,27 @@ pub struct FieldArgs {
     #[arg(long, default_value_t = 0.0)]
     pub time: f64,
     /// The SVG file to write.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Arrows per side of the grid.
+    #[arg(long, required_unless_present = "csv")]
+    pub out: Option<PathBuf>,
+    /// Arrows (CSV: points) per side of the grid.
     #[arg(long, default_value_t = 25)]
     pub grid: usize,
+    /// The controller evaluated (default: the CAVF): a kind (cavf, nominal, modulation, cbf,
+    /// apf) with its defaults, or a `controller` section as JSON, e.g.
+    /// '{"kind": "modulation", "variant": "huber"}'.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Write the controller's numbers at each grid point to this CSV file (columns in
+    /// docs/usage.md): the input u, saturation, the velocity field, the diagnostics.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// The agent's velocity at every grid point of the CSV, `vx,vy` (default 0,0).
+    #[arg(long, value_name = "VX,VY", allow_hyphen_values = true)]
+    pub velocity: Option<String>,
+    /// The area of the CSV's grid, `xmin,ymin,xmax,ymax` (default: the bounds, or the box
+    /// around the obstacles, start and goal).
+    #[arg(long, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true)]
+    pub area: Option<String>,
     /// Data directories and resource limits.
     #[command(flatten)]
     pub load: LoadArgs,
