@@ -14,6 +14,8 @@ crate and its CLI, with your own controller, NumPy results and a Gymnasium envir
   ``z ∈ [0, 1]^d``, ``.robustness(z, controller=...)``; :func:`robustness` judges one world by
   its certified minimum clearance; :func:`falsify` runs ``cavf falsify``'s optimizers. These
   let any search tool (e.g. PSY-TaLiRo) drive cavf (docs/search.md).
+- :func:`evaluate` — a controller at given states: its input, saturation, diagnostics and
+  velocity field (what ``cavf field --csv`` writes), vectorised over (N, D) arrays.
 - :mod:`cavf.gym` — :class:`cavf.gym.CavfEnv`, a Gymnasium environment (``pip install
   ./python[gym]``).
 """
@@ -40,6 +42,8 @@ from ._cavf import (
     worlds,
 )
 
+from ._evaluate import Evaluation, evaluate
+
 #: The version of the package (and of the Rust crate it binds).
 __version__: str = _cavf.__version__
 
@@ -62,6 +66,8 @@ __all__ = [
     "Robustness",
     "robustness",
     "falsify",
+    "evaluate",
+    "Evaluation",
     "CONTROLLERS",
     "BACKENDS",
 ]

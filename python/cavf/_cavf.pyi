@@ -198,3 +198,14 @@ def _falsify(
     controller: Optional[str] = None,
     jobs: int = 0,
 ) -> str: ...
+def _evaluate(
+    world: World,
+    controller: Optional[str],
+    t: float,
+    positions: FloatArray,
+    velocities: FloatArray,
+) -> dict[str, Any]:
+    """The controller (a ``controller`` section as JSON; None: the world's own) at time ``t``
+    and each row of ``positions``/``velocities`` (N × D): a dict of ``u`` (N × D),
+    ``saturated`` (N), ``names``, ``diagnostics`` (N × K), ``field`` (N × D or None) and
+    ``errors`` (N messages or None)."""

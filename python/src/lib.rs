@@ -6,6 +6,8 @@
 //! API (`cavf.World`, `cavf.run`, `cavf.campaign`, `cavf.gym.CavfEnv`) is completed in
 //! `python/cavf/*.py`.
 
+mod evaluate;
+
 use std::sync::Arc;
 
 use nalgebra::SVector;
@@ -1493,5 +1495,6 @@ fn _cavf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_world_result, m)?)?;
     m.add_function(wrap_pyfunction!(_campaign_native, m)?)?;
     m.add_function(wrap_pyfunction!(_summarize, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::_evaluate, m)?)?;
     Ok(())
 }
