@@ -3,8 +3,9 @@
 //! `hubernikus/dynamic_obstacle_avoidance` at commit
 //! aa747671326d3f7d66dfe10dddf3bd12ae5e86e7 (with `hubernikus/various_tools` at
 //! 8163fb95c3a55f9c1521e6fbfb3d7c072a2aba63) by `tests/data/huber/make_golden.py`, to 1e-9
-//! relative, at 960 points around one static ellipse, one translating and rotating ellipse,
-//! three ellipses (one moving) and two ellipses with the tail effect and `ρ = 2`. KZB's form
+//! relative, at 1,200 points around one static ellipse, one translating and rotating ellipse,
+//! three ellipses (one moving), two ellipses with the tail effect and `ρ = 2`, and two
+//! ellipsoids in 3D (one translating and rotating). KZB's form
 //! (the default variant) is measured against the same numbers, and must differ: the two
 //! variants are not the same law.
 
@@ -20,6 +21,17 @@ const TOLERANCE: f64 = 1e-9;
 fn golden() -> Value {
     let text = include_str!("data/huber/golden.json");
     serde_json::from_str(text).expect("golden.json parses")
+}
+
+/// The rows of a JSON array of vectors, flattened (row-major), and their length.
+fn flat(v: &Value) -> (Vec<f64>, usize) {
+    let rows = v.as_array().unwrap();
+    let d = rows[0].as_array().unwrap().len();
+    let data = rows
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+        .collect();
+    (data, d)
 }
 
 fn vectors(v: &Value) -> Vec<Vector2<f64>> {
@@ -42,27 +54,47 @@ fn world_of(case: &Value, variant: &str) -> AnyWorld {
         .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// The largest relative deviation `‖v − v_lib‖ / ‖v_lib‖` of `variant` over the case's points,
-/// with the point where it occurs.
+/// The largest relative deviation `‖v − v_lib‖ / ‖v_lib‖` of `variant`'s velocity field over
+/// the case's points (at rest), with the point where it occurs.
 fn deviation(case: &Value, variant: &str) -> (f64, usize) {
-    let AnyWorld::Two(w) = world_of(case, variant) else {
-        panic!("the golden cases are 2D")
-    };
+    let world = world_of(case, variant);
     let t = case["time"].as_f64().unwrap();
-    let points = vectors(&case["points"]);
-    let expected = vectors(&case["modulated_velocity"]);
-    let states: Vec<_> = points.iter().map(|p| (*p, Vector2::zeros())).collect();
-    let got = evaluate(&w, t, &states).unwrap();
+    let (points, d) = flat(&case["points"]);
+    let (expected, _) = flat(&case["modulated_velocity"]);
+    let table = evaluate_table(&world, t, &points, &vec![0.0; points.len()]).unwrap();
+    let field = table.field.expect("the modulation has a velocity field");
     let mut worst = (0.0, 0);
-    for (k, (e, g)) in expected.iter().zip(&got).enumerate() {
-        let v = g.field.expect("the modulation has a velocity field");
-        let rel = (v - e).norm() / e.norm();
+    for (k, (e, g)) in expected.chunks(d).zip(field.chunks(d)).enumerate() {
+        let diff: f64 = e.iter().zip(g).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+        let norm: f64 = e.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let rel = diff / norm;
         assert!(rel.is_finite(), "{}: point {k}", case["name"]);
         if rel > worst.0 {
             worst = (rel, k);
         }
     }
     worst
+}
+
+/// The typed evaluation and the flat table agree (2D case).
+#[test]
+fn the_typed_evaluation_is_the_table() {
+    let case = &golden()["cases"][0];
+    let AnyWorld::Two(w) = world_of(case, "huber") else {
+        panic!("2D")
+    };
+    let points = vectors(&case["points"]);
+    let states: Vec<_> = points.iter().map(|p| (*p, Vector2::zeros())).collect();
+    let typed = evaluate(&w, 0.0, &states).unwrap();
+    let (flat_points, _) = flat(&case["points"]);
+    let zeros = vec![0.0; flat_points.len()];
+    let table = evaluate_table(&AnyWorld::Two(w), 0.0, &flat_points, &zeros).unwrap();
+    let field = table.field.unwrap();
+    for (k, e) in typed.iter().enumerate() {
+        let v = e.field.unwrap();
+        assert_eq!([v.x, v.y], [field[2 * k], field[2 * k + 1]]);
+        assert_eq!(e.output.as_ref().unwrap().u.as_slice(), &table.u[2 * k..2 * k + 2]);
+    }
 }
 
 #[test]
@@ -77,7 +109,8 @@ fn the_golden_values_come_from_the_pinned_commit_and_cover_the_cases() {
             "static_ellipse",
             "moving_ellipse",
             "three_ellipses",
-            "two_ellipses_tail"
+            "two_ellipses_tail",
+            "two_ellipsoids_3d"
         ]
     );
     for c in cases {

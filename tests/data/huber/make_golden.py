@@ -30,6 +30,7 @@ import json
 import os
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 import dynamic_obstacle_avoidance
 from dynamic_obstacle_avoidance.avoidance import ModulationAvoider
@@ -48,7 +49,7 @@ def world(name, goal, obstacles, radius):
     return {
         "name": name,
         "time": {"dt": 0.01, "duration": 5.0},
-        "agent": {"position": [-5.0, -5.0], "radius": radius},
+        "agent": {"position": [-5.0] * len(goal), "radius": radius},
         "goal": list(goal),
         "bounds": None,
         "obstacles": [
@@ -70,14 +71,22 @@ def library_obstacles(obstacles, t, radius, tail_effect, reactivity):
     out = []
     for o in obstacles:
         center = np.array(o["center"]) + np.array(o["velocity"]) * t
-        orientation = o["orientation"] + o["angular_velocity"] * t
+        if len(center) == 2:
+            orientation = o["orientation"] + o["angular_velocity"] * t
+            omega = float(o["angular_velocity"])
+        else:
+            # cavf's 3D orientation [roll, pitch, yaw] is Rz(yaw) Ry(pitch) Rx(roll) (extrinsic
+            # x-y-z), and Q(t) = exp(ω t) Q0 with ω a world-frame vector.
+            omega = np.array(o["angular_velocity"], dtype=float)
+            q0 = Rotation.from_euler("xyz", o["orientation"])
+            orientation = Rotation.from_rotvec(omega * t) * q0
         out.append(
             Ellipse(
                 center_position=center,
                 orientation=orientation,
                 axes_length=2.0 * np.array(o["semi_axes"]),
                 linear_velocity=np.array(o["velocity"], dtype=float),
-                angular_velocity=float(o["angular_velocity"]),
+                angular_velocity=omega,
                 margin_absolut=radius,
                 tail_effect=tail_effect,
                 reactivity=reactivity,
@@ -131,6 +140,7 @@ def case(name, goal, obstacles, t, radius, tail_effect, reactivity, seed):
 
 
 def ellipse(name, center, semi_axes, orientation=0.0, velocity=(0.0, 0.0), omega=0.0):
+    """An obstacle; in 3D, `orientation` is [roll, pitch, yaw] and `omega` a vector."""
     return {
         "name": name,
         "center": list(center),
@@ -196,6 +206,22 @@ def main():
             tail_effect=True,
             reactivity=2.0,
             seed=4,
+        ),
+        # (d) 3D: a rotated static ellipsoid and a translating, rotating one, at t = 0.3 s.
+        case(
+            "two_ellipsoids_3d",
+            goal=[1.0, 1.0, 1.0],
+            obstacles=[
+                ellipse("e1", [0.4, 0.4, 0.5], [0.1, 0.2, 0.15], [0.3, -0.2, 0.5], (0.0, 0.0, 0.0),
+                        [0.0, 0.0, 0.0]),
+                ellipse("e2", [0.7, 0.6, 0.4], [0.12, 0.08, 0.1], [0.0, 0.4, -0.3],
+                        (-0.2, 0.1, 0.3), [0.5, -0.4, 0.9]),
+            ],
+            t=0.3,
+            radius=0.01,
+            tail_effect=False,
+            reactivity=1.0,
+            seed=5,
         ),
     ]
     out = {
