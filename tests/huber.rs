@@ -65,7 +65,12 @@ fn deviation(case: &Value, variant: &str) -> (f64, usize) {
     let field = table.field.expect("the modulation has a velocity field");
     let mut worst = (0.0, 0);
     for (k, (e, g)) in expected.chunks(d).zip(field.chunks(d)).enumerate() {
-        let diff: f64 = e.iter().zip(g).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+        let diff: f64 = e
+            .iter()
+            .zip(g)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
         let norm: f64 = e.iter().map(|a| a * a).sum::<f64>().sqrt();
         let rel = diff / norm;
         assert!(rel.is_finite(), "{}: point {k}", case["name"]);
@@ -93,7 +98,10 @@ fn the_typed_evaluation_is_the_table() {
     for (k, e) in typed.iter().enumerate() {
         let v = e.field.unwrap();
         assert_eq!([v.x, v.y], [field[2 * k], field[2 * k + 1]]);
-        assert_eq!(e.output.as_ref().unwrap().u.as_slice(), &table.u[2 * k..2 * k + 2]);
+        assert_eq!(
+            e.output.as_ref().unwrap().u.as_slice(),
+            &table.u[2 * k..2 * k + 2]
+        );
     }
 }
 

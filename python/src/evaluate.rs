@@ -61,7 +61,10 @@ pub fn _evaluate<'py>(
         Array1::from_vec(table.saturated).into_pyarray(py),
     )?;
     out.set_item("names", table.names.clone())?;
-    out.set_item("diagnostics", shaped(table.diagnostics, k)?.into_pyarray(py))?;
+    out.set_item(
+        "diagnostics",
+        shaped(table.diagnostics, k)?.into_pyarray(py),
+    )?;
     match table.field {
         Some(f) => out.set_item("field", shaped(f, d)?.into_pyarray(py))?,
         None => out.set_item("field", py.None())?,
