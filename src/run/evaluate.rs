@@ -192,7 +192,7 @@ fn typed_table<const D: usize>(
     positions: &[f64],
     velocities: &[f64],
 ) -> Result<Table, EvaluateError> {
-    if positions.len() % D != 0 || positions.len() != velocities.len() {
+    if !positions.len().is_multiple_of(D) || positions.len() != velocities.len() {
         return Err(EvaluateError::BadInput(format!(
             "positions ({} numbers) and velocities ({} numbers) must both be n × {D}",
             positions.len(),
