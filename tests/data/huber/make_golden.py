@@ -7,11 +7,10 @@ The reference is Lukas Huber's `dynamic_obstacle_avoidance` (Python), at the com
 with its helper library `various_tools` (`vartools`) at the commit below (the newest commit of
 `various_tools` older than the pinned library commit that provides the library's imports; the
 library's submodule pointer, 43d17cf, predates `vartools.states.Pose`/`Twist`, which the library
-imports). To reproduce:
+imports). To reproduce, clone the two GitHub repositories hubernikus/dynamic_obstacle_avoidance
+(as `doa`) and hubernikus/various_tools (as `vt`), then:
 
-    git clone https://github.com/hubernikus/dynamic_obstacle_avoidance doa
     git -C doa checkout aa747671326d3f7d66dfe10dddf3bd12ae5e86e7
-    git clone https://github.com/hubernikus/various_tools vt
     git -C vt checkout 8163fb95c3a55f9c1521e6fbfb3d7c072a2aba63
     python3 -m venv venv && . venv/bin/activate
     pip install numpy scipy shapely matplotlib
