@@ -6,6 +6,7 @@
 //! API (`cavf.World`, `cavf.run`, `cavf.campaign`, `cavf.gym.CavfEnv`) is completed in
 //! `python/cavf/*.py`.
 
+mod evaluate;
 mod outputs;
 mod vector_env;
 
@@ -1520,5 +1521,6 @@ fn _cavf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_world_result, m)?)?;
     m.add_function(wrap_pyfunction!(_campaign_native, m)?)?;
     m.add_function(wrap_pyfunction!(_summarize, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::_evaluate, m)?)?;
     Ok(())
 }

@@ -23,6 +23,7 @@ pub mod batch;
 pub mod deadline;
 pub mod error;
 pub mod euler;
+pub mod evaluate;
 pub mod file;
 pub mod monitor;
 pub mod ode;
