@@ -126,6 +126,15 @@ fn info_dict<'py>(py: Python<'py>, s: &EnvStep) -> PyResult<Bound<'py, PyDict>> 
 // ---------------------------------------------------------------------------------------------
 // One environment
 
+/// A step of one environment: `(observation, reward, terminated, truncated, info)`.
+type StepOut<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    f64,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+);
+
 struct Single<const D: usize> {
     env: Env<D>,
     source: Source<D>,
@@ -161,13 +170,7 @@ fn step_single<'py, const D: usize>(
     s: &mut Single<D>,
     size: usize,
     action: &Bound<'py, PyAny>,
-) -> PyResult<(
-    Bound<'py, PyArray1<f64>>,
-    f64,
-    bool,
-    bool,
-    Bound<'py, PyDict>,
-)>
+) -> PyResult<StepOut<'py>>
 where
     TypedWorld<D>: BackendFor<D>,
     ObstacleState<D>: Oracle<D>,
@@ -304,17 +307,7 @@ impl EnvCore {
 
     /// One step with the action (D numbers in [-1, 1]): `(observation, reward, terminated,
     /// truncated, info)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: &Bound<'py, PyAny>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    fn step<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<StepOut<'py>> {
         let size = self.size;
         match &mut self.inner {
             SingleInner::Two(s) => step_single(py, s, size, action),
