@@ -7,7 +7,8 @@ arguments, so a loaded machine can run a smaller version (the tables say which w
 
     python3 benches/search_targets.py vs-random   [--seeds 20] [--budget 2000]
     python3 benches/search_targets.py below-mc    [--random 10000] [--budget 2000] [--seeds 5]
-    python3 benches/search_targets.py estimators  [--mc 10000] [--seeds 20]
+    python3 benches/search_targets.py estimators  [--mc 10000] [--seeds 20] [--estimators mc,subset,ce-is]
+                                                  [--family LABEL]   (processes may share --out)
     python3 benches/search_targets.py rare        [--budget 50000] [--estimators subset,ce-is]
     python3 benches/search_targets.py shrink      [--count 10000] [--sample 0]
     python3 benches/search_targets.py psytaliro   [--budget 200] [--seeds 5]   (needs the venv)
@@ -91,6 +92,8 @@ def vs_random(a: argparse.Namespace) -> None:
 def below_mc(a: argparse.Namespace) -> None:
     rows, raw = [], {}
     for label, spec in [DHDT_2D, DEFAULT_3D, KEYFRAMED_DHDT]:
+        if a.family and a.family not in label:
+            continue
         rnd = falsify(spec, "random", a.random, 10_000 + 0, a.out, until="budget")
         opt = {m: [falsify(spec, m, a.budget, s, a.out) for s in range(a.seeds)] for m in ["cmaes", "ce"]}
         raw[label] = {"random": rnd, **opt}
@@ -125,18 +128,37 @@ def pct(x: float | None) -> str:
     return "—" if x is None else f"{100 * x:.3g} %"
 
 
+def cached_mc(label: str, spec: list[str], a: argparse.Namespace, run_it: bool) -> dict:
+    """MC's record of a family: read from OUT/mc-<label>.json, or run and written there (when
+    `run_it`), or waited for (another process runs it)."""
+    path = a.out / f"mc-{label.replace(' ', '_')}.json"
+    if run_it and not path.exists():
+        path.write_text(json.dumps(estimate(spec, "mc", a.mc, 0, a.out)))
+    while not path.exists():
+        time.sleep(10)
+    return json.loads(path.read_text())
+
+
 def estimators(a: argparse.Namespace) -> None:
     rows, raw = [], {}
+    which = a.estimators.split(",") if a.estimators != "subset,ce-is" else ["mc", "subset", "ce-is"]
     for label, spec in [DEFAULT_2D, KEYFRAMED]:
-        mc = estimate(spec, "mc", a.mc, 0, a.out)
+        if a.family and a.family not in label:
+            continue
+        recs_of = {}
+        for est in [e for e in which if e != "mc"]:
+            recs = []
+            for s in range(a.seeds):
+                recs.append(estimate(spec, est, a.mc // 5, s, a.out))
+                print(f"# {label} {est} seed {s}: {json.dumps(recs[-1]['rate'])} simulations "
+                      f"{recs[-1]['simulations']}", flush=True)
+            recs_of[est] = recs
+        mc = cached_mc(label, spec, a, "mc" in which)
         lo, hi = mc["rate"]["low"], mc["rate"]["high"]
-        raw[label] = {"mc": mc}
+        raw[label] = {"mc": mc, **recs_of}
         rows.append(f"| {label} | mc | {mc['simulations']} | {pct(mc['rate']['estimate'])} "
                     f"[{pct(lo)}, {pct(hi)}] | — | — |")
-        print(rows[-1], flush=True)
-        for est in ["subset", "ce-is"]:
-            recs = [estimate(spec, est, a.mc // 5, s, a.out) for s in range(a.seeds)]
-            raw[label][est] = recs
+        for est, recs in recs_of.items():
             vals = [r["rate"]["estimate"] for r in recs if r["rate"]["estimate"] is not None]
             inside = sum(r["rate"]["estimate"] is not None and lo <= r["rate"]["estimate"] <= hi for r in recs)
             mc_p = mc["rate"]["estimate"]
@@ -144,12 +166,12 @@ def estimators(a: argparse.Namespace) -> None:
                          for r in recs)
             sims = statistics.median(r["simulations"] for r in recs)
             med = statistics.median(vals) if vals else None
-            rows.append(f"| {label} | {est} | {sims:g} (median) | median {pct(med)} ({len(vals)} of {a.seeds} with "
-                        f"an estimate) | {inside} of {a.seeds} | {covers} of {a.seeds} |")
-            print(rows[-1], flush=True)
+            rows.append(f"| {label} | {est} | {sims:g} (median) | median {pct(med)} ({len(vals)} of {len(recs)} "
+                        f"with an estimate) | {inside} of {len(recs)} | {covers} of {len(recs)} |")
+        print("\n".join(rows[-1 - len(recs_of):]), flush=True)
     table = ("| family | estimator | simulations | rate | estimate inside MC's interval | interval holds MC's estimate |\n"
              "|---|---|---|---|---|---|\n" + "\n".join(rows))
-    finish(a, "estimators", table, raw)
+    finish(a, "estimators-" + "-".join(which) + ("-" + a.family.replace(" ", "_") if a.family else ""), table, raw)
 
 
 def rare(a: argparse.Namespace) -> None:
@@ -245,6 +267,7 @@ def main() -> None:
     ap.add_argument("--random", type=int, default=10_000)
     ap.add_argument("--mc", type=int, default=10_000)
     ap.add_argument("--count", type=int, default=10_000)
+    ap.add_argument("--family", default="", help="below-mc, estimators: only the families whose label contains this")
     ap.add_argument("--estimators", default="subset,ce-is", help="rare: the estimators, comma-separated")
     ap.add_argument("--sample", type=int, default=0, help="shrink: this many failing worlds (0: all)")
     a = ap.parse_args()

@@ -30,7 +30,12 @@ fn main() {
         let name = format!("specs/{}", p.file_name().unwrap().to_string_lossy());
         specs.push((name, load_spec(&p).expect("a spec")));
     }
-    let ks = [(1usize, Some(1usize)), (4, Some(4)), (8, Some(8)), (1, None)];
+    let ks = [
+        (1usize, Some(1usize)),
+        (4, Some(4)),
+        (8, Some(8)),
+        (1, None),
+    ];
     print!("| spec |");
     for (k, a) in ks {
         match a {

@@ -662,7 +662,12 @@ fn states_at(world: &cavf::world::WorldFile, t: f64) -> Vec<Vec<f64>> {
             .iter()
             .map(|o| {
                 let s = o.obstacle.at(t);
-                [s.center.as_slice(), s.rotation.as_slice(), s.semi_axes.as_slice()].concat()
+                [
+                    s.center.as_slice(),
+                    s.rotation.as_slice(),
+                    s.semi_axes.as_slice(),
+                ]
+                .concat()
             })
             .collect(),
         AnyWorld::Three(w) => w
@@ -670,7 +675,12 @@ fn states_at(world: &cavf::world::WorldFile, t: f64) -> Vec<Vec<f64>> {
             .iter()
             .map(|o| {
                 let s = o.obstacle.at(t);
-                [s.center.as_slice(), s.rotation.as_slice(), s.semi_axes.as_slice()].concat()
+                [
+                    s.center.as_slice(),
+                    s.rotation.as_slice(),
+                    s.semi_axes.as_slice(),
+                ]
+                .concat()
             })
             .collect(),
     }

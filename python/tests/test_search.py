@@ -32,6 +32,19 @@ def test_a_spec_has_a_dimension_and_maps_points_to_worlds_deterministically():
     assert worlds > 0
 
 
+def test_almost_every_point_of_the_default_spec_is_a_world():
+    # Each element takes the first of its candidates that fits (docs/search.md, "Candidates").
+    spec = cavf.Spec()
+    feasible = 0
+    for z in first_points(spec, 100):
+        try:
+            spec.world(z)
+            feasible += 1
+        except cavf.InfeasiblePointError:
+            pass
+    assert feasible >= 95
+
+
 def test_points_that_are_not_points_of_the_space_are_value_errors():
     spec = cavf.Spec()
     d = spec.dimension

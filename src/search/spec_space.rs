@@ -72,7 +72,11 @@ fn shifts(n: usize) -> Vec<f64> {
     let mut primes: Vec<u64> = Vec::with_capacity(n);
     let mut k = 2u64;
     while primes.len() < n {
-        if primes.iter().take_while(|p| *p * *p <= k).all(|p| k % p != 0) {
+        if primes
+            .iter()
+            .take_while(|p| *p * *p <= k)
+            .all(|p| k % p != 0)
+        {
             primes.push(k);
         }
         k += 1;
@@ -302,7 +306,11 @@ impl SpecSpace {
             }
         }
         let (start, goal, dist2) = best.expect("at least one candidate");
-        let shortfall = if dist2 >= 0.0 { min - dist2.sqrt() } else { min };
+        let shortfall = if dist2 >= 0.0 {
+            min - dist2.sqrt()
+        } else {
+            min
+        };
         let v = violation(
             "start_goal",
             format!(
@@ -425,7 +433,12 @@ impl SpecSpace {
         let mut obstacles = Vec::with_capacity(count);
         let mut balls: Vec<MovingBall> = Vec::with_capacity(count);
         for i in 0..count {
-            let p = self.place(i, &obstacle_part[i * per..(i + 1) * per], &agent_balls, &balls);
+            let p = self.place(
+                i,
+                &obstacle_part[i * per..(i + 1) * per],
+                &agent_balls,
+                &balls,
+            );
             violations.extend(p.violations);
             obstacles.push(p.obstacle);
             balls.push(p.ball);
