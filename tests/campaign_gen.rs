@@ -16,6 +16,7 @@ use cavf::campaign::{
 };
 use cavf::geometry::ObstacleState;
 use cavf::output::{Report, Verdict};
+use cavf::world::motion::MotionSpec;
 use cavf::world::{AnyWorld, World, WorldFile, parse_world};
 use nalgebra::SVector;
 use proptest::prelude::*;
@@ -315,8 +316,9 @@ fn check_waypoints(spec: &CampaignSpec, file: &WorldFile) {
     let name = &file.name;
     assert!(!file.obstacles.is_empty());
     for ob in &file.obstacles {
-        let m = ob.motion.as_ref().unwrap();
-        assert_eq!(m.model.as_str(), "waypoints");
+        let Some(MotionSpec::Waypoints(m)) = ob.motion.as_ref() else {
+            panic!("{name}: an obstacle without a waypoints motion");
+        };
         assert_eq!(m.interpolation, Some(k.interpolation));
         assert!(ob.center.is_empty() && ob.semi_axes.is_empty(), "{name}");
         assert!(
@@ -470,13 +472,10 @@ fn the_waypoints_knob_leaves_other_specs_unchanged() {
         );
         assert_eq!(a.agent, b.agent);
         assert_eq!(a.goal, b.goal);
-        let keys = b.obstacles[0]
-            .motion
-            .as_ref()
-            .unwrap()
-            .keyframes
-            .clone()
-            .unwrap();
+        let Some(MotionSpec::Waypoints(m)) = b.obstacles[0].motion.as_ref() else {
+            panic!("seed {seed}: the first obstacle has no waypoints motion");
+        };
+        let keys = m.keyframes.clone().unwrap();
         assert_eq!(keys.len(), 3);
         // Zero reach, turn and breathing: the keyframes repeat the first pose.
         for k in &keys[1..] {
