@@ -436,11 +436,11 @@ where
         if self.certify {
             self.monitor.observe_step(
                 AgentPath::new(
-                self.stepper.in_step(),
-                t0,
-                t1,
-                (self.state.position, self.state.velocity),
-                (next.position, next.velocity),
+                    self.stepper.in_step(),
+                    t0,
+                    t1,
+                    (self.state.position, self.state.velocity),
+                    (next.position, next.velocity),
                 )
                 .with_acceleration_bound(self.world.agent.max_input),
             );
