@@ -75,7 +75,7 @@ fn shifts(n: usize) -> Vec<f64> {
         if primes
             .iter()
             .take_while(|p| *p * *p <= k)
-            .all(|p| k % p != 0)
+            .all(|p| !k.is_multiple_of(*p))
         {
             primes.push(k);
         }
