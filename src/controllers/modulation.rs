@@ -19,7 +19,7 @@
 //!   velocity leaves the obstacle (`n_k·(f − ξ̇_o) ≥ 0`);
 //! - inverse-distance weights, squared, `w_k = (Γ_k − 1)⁻² / Σ_j (Γ_j − 1)⁻²` (the power 2 is
 //!   cavf's choice for this variant; Huber's library normalises `(Γ_k − 1)⁻¹`, see
-//!   [`huber`]); the obstacles with `Γ = 1` share the weight when there are some;
+//!   `huber`); the obstacles with `Γ = 1` share the weight when there are some;
 //! - moving obstacles through the relative velocity (KZB 2012, eq. 21–23):
 //!   `v_d = M̄ (f − ξ̇_o) + ξ̇_o`, `M̄ = Π_k M_k`, `ξ̇_o = Σ_k w_k V_b,k`, where `V_b,k` is the
 //!   velocity of obstacle k's closest boundary point (translation, rotation and growth,
@@ -42,7 +42,7 @@
 //! - `"kzb"` (the default), the form above: KZB 2012's `Γ` and its weights inside the
 //!   eigenvalues, the product of the modulations, the boundary point's velocity;
 //! - `"huber"`, the modulation of Huber's library (`dynamic_obstacle_avoidance`), in
-//!   [`huber`]: its distance-based `Γ`, weights of power 1, each obstacle's modulation combined
+//!   `huber`: its distance-based `Γ`, weights of power 1, each obstacle's modulation combined
 //!   by a directional weighted mean, and its own treatment of moving obstacles. Its velocities
 //!   equal the library's to 1e-9 (`tests/huber.rs`).
 //!

@@ -40,7 +40,7 @@ pub struct CellList {
 impl CellList {
     /// Sorts `positions` into cells for neighbours within `radius`. Returns `false` (and
     /// builds nothing) when the radius or a position is not finite, or when there would be
-    /// fewer than [`MIN_CELLS`] cells: the caller then visits every pair.
+    /// fewer than `MIN_CELLS` cells: the caller then visits every pair.
     pub fn build(&mut self, positions: &[Vector2<f64>], radius: f64) -> bool {
         let finite = positions.iter().all(|p| p.x.is_finite() && p.y.is_finite());
         if !(radius.is_finite() && radius >= 0.0 && finite) || positions.is_empty() {

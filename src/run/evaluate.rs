@@ -1,7 +1,7 @@
 //! A controller at given states: what the world's controller would do at `(t, P, V)`, without
 //! running the world. For each state it gives the input `u`, whether `u` was saturated, the
 //! controller's diagnostics and, where the controller has one, the velocity field it tracks at
-//! `(t, P)` ([`Controller::velocity_field`](crate::sim::Controller::velocity_field): the CAVF's
+//! `(t, P)` ([`crate::sim::Controller::velocity_field`]: the CAVF's
 //! `h` with the agent at rest, the modulated velocity `v_d`, the nominal law's velocity; none
 //! for the CBF and the APF). Python's `cavf.evaluate` and `cavf field --csv` are this function.
 //!
