@@ -297,3 +297,45 @@ fn a_larger_count_extends_a_campaign() {
     assert_eq!(s["worlds"], 9);
     assert_eq!(s["last_seed"], 108);
 }
+
+/// Two runs of one campaign on several threads give the same `results.jsonl`, byte for byte,
+/// in seed order (the lines are appended as worlds finish, in an order that varies with the
+/// threads), and so does a campaign that grows by resuming.
+#[test]
+fn the_results_file_is_the_same_bytes_in_seed_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |name: &str, counts: &[&str]| {
+        let dir = tmp.path().join(name);
+        for count in counts {
+            let args = ["campaign", "--count", count, "--seed", "7", "--jobs", "4"];
+            let o = cavf(&[&args[..], &["--out", dir.to_str().unwrap()]].concat());
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        std::fs::read_to_string(dir.join("results.jsonl")).unwrap()
+    };
+    let a = run("a", &["48"]);
+    let b = run("b", &["48"]);
+    let c = run("c", &["20", "48"]);
+    assert!(
+        a == b,
+        "two runs of one campaign wrote different results files"
+    );
+    assert!(
+        a == c,
+        "a grown campaign wrote another results file than a whole one"
+    );
+    let seeds: Vec<u64> = a
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["seed"]
+                .as_u64()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(seeds, (7..7 + 48).collect::<Vec<u64>>());
+}

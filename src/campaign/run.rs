@@ -2,7 +2,9 @@
 //! parallel, record one line per world, and summarise.
 //!
 //! The output directory holds `spec.json` (the full spec: a resumed or merged campaign must
-//! have the same), `results.jsonl` (one line per finished world, in completion order),
+//! have the same), `results.jsonl` (one line per finished world, appended in completion order
+//! while the campaign runs, so that an interrupted campaign resumes, and rewritten atomically
+//! in seed order at its end, so that the same campaign gives the same file bit for bit),
 //! `failures/<seed>.json` (the world file of every failing world, written before its result
 //! line, so that `cavf run` replays it), `summary.json` and `min_clearance.svg` (written
 //! atomically at the end).
@@ -20,7 +22,7 @@ use crate::world::WorldFile;
 use super::error::CampaignError;
 use super::generate::generate;
 use super::histogram::{HISTOGRAM_FILE, plot_clearance_histogram};
-use super::jsonl::{RESULTS_FILE, ResultsWriter, read_results};
+use super::jsonl::{RESULTS_FILE, ResultsWriter, read_results, write_results};
 use super::merge::recorded_spec;
 use super::progress::Progress;
 use super::results::WorldResult;
@@ -129,6 +131,7 @@ where
         .collect();
     let path = out_dir.join(RESULTS_FILE).display().to_string();
     let ours = canonical_results(ours, |i| format!("{path} (result #{})", i + 1))?;
+    write_results(&out_dir.join(RESULTS_FILE), &ours)?;
     write_summary_files(out_dir, &ours)
 }
 
