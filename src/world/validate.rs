@@ -27,12 +27,13 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::control::GradientMode;
+use crate::controllers::ControllerParams;
 use crate::geometry::Obstacle;
 use crate::geometry::orientation::{rotation_2d, rotation_3d, skew_2d, skew_3d};
 
 use super::angle::AngleSpec;
 use super::error::{Problem, WorldError};
-use super::file::{GradientSpec, WORLD_FILE_VERSION, WorldFile};
+use super::file::{GradientSpec, ObstacleSpec, WORLD_FILE_VERSION, WorldFile};
 use super::typed::{
     Agent, AnyWorld, Bounds, ControlParams, Expectation, ExpectedVerdict, FieldParams, TimeSpan,
     World, WorldObstacle,
@@ -218,9 +219,49 @@ fn non_negative(x: f64) -> bool {
     x >= 0.0
 }
 
-/// Checks every field and builds the typed world of dimension `D`.
+/// Checks every field and builds the typed world of dimension `D`, one section after another
+/// in the order of the module's list (the first problem found is the one reported).
 fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<World<D>, WorldError> {
-    // Time.
+    let time = time_span(f, c)?;
+    let (agent, goal, goal_tolerance) = agent_and_goal::<D>(f, c)?;
+    let field = field_params(f, c)?;
+    let control = control_params(f, c)?;
+    let bounds = bounds::<D>(f, c)?;
+    let obstacles = obstacles::<D, F>(f, c, time.duration)?;
+    if let Some(b) = &bounds {
+        check_inside_bounds(c, b, &agent, &goal)?;
+    }
+    check_outside_obstacles(c, &obstacles, &agent, &goal)?;
+    let expect = expectation(f, c)?;
+    let crowd = f
+        .crowd
+        .as_ref()
+        .map(|s| super::crowd::build::<D>(s, c.file, bounds.as_ref(), &agent, &goal))
+        .transpose()?;
+
+    Ok(World {
+        crowd,
+        name: f.name.clone(),
+        description: f.description.clone(),
+        time,
+        agent,
+        goal,
+        goal_tolerance,
+        field,
+        control,
+        bounds,
+        obstacles,
+        expect,
+        controller: controller(f, c)?,
+        perception: match &f.perception {
+            None => None,
+            Some(p) => Some(p.to_params(c.file, time.dt)?),
+        },
+    })
+}
+
+/// `time`: `dt > 0`, `duration > 0`, `dt ≤ duration`, at most [`MAX_STEPS`] steps.
+fn time_span(f: &WorldFile, c: &Checker) -> Result<TimeSpan, WorldError> {
     let dt = c.number("time.dt", f.time.dt, positive, "a number > 0")?;
     let duration = c.number("time.duration", f.time.duration, positive, "a number > 0")?;
     if dt > duration {
@@ -242,9 +283,14 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
             },
         ));
     }
-    let time = TimeSpan { dt, duration };
+    Ok(TimeSpan { dt, duration })
+}
 
-    // Agent and goal.
+/// `agent`, `goal` and `goal_tolerance`.
+fn agent_and_goal<const D: usize>(
+    f: &WorldFile,
+    c: &Checker,
+) -> Result<(Agent<D>, SVector<f64, D>, f64), WorldError> {
     let agent = Agent {
         position: c.vector::<D>("agent.position", &f.agent.position)?,
         velocity: c.vector_or_zero::<D>("agent.velocity", &f.agent.velocity)?,
@@ -268,9 +314,12 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
         }
     }
     let goal_tolerance = c.number("goal_tolerance", f.goal_tolerance, positive, "a number > 0")?;
+    Ok((agent, goal, goal_tolerance))
+}
 
-    // Field and control.
-    let field = FieldParams {
+/// `field`: the gains' ranges and the authors' variant switches.
+fn field_params(f: &WorldFile, c: &Checker) -> Result<FieldParams, WorldError> {
+    Ok(FieldParams {
         d_i: c.number("field.d_i", f.field.d_i, positive, "a number > 0")?,
         a_i: c.number("field.a_i", f.field.a_i, positive, "a number > 0")?,
         b_i: c.number("field.b_i", f.field.b_i, non_negative, "a number ≥ 0")?,
@@ -290,8 +339,12 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
             escape_tangent: f.field.escape_tangent,
             goal_tangent_fade: f.field.goal_tangent_fade,
         },
-    };
-    let control = ControlParams {
+    })
+}
+
+/// `control`: the gains, the gradient step and the one choice of the gradient.
+fn control_params(f: &WorldFile, c: &Checker) -> Result<ControlParams, WorldError> {
+    Ok(ControlParams {
         kp: c.number("control.kp", f.control.kp, positive, "a number > 0")?,
         kv: c.number("control.kv", f.control.kv, non_negative, "a number ≥ 0")?,
         gradient_step: c.optional(
@@ -319,27 +372,33 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
                 ));
             }
         },
-    };
+    })
+}
 
-    // Bounds.
-    let bounds = match &f.bounds {
-        None => None,
-        Some(b) => {
-            let min = c.vector::<D>("bounds.min", &b.min)?;
-            let max = c.vector::<D>("bounds.max", &b.max)?;
-            if let Some(axis) = (0..D).find(|&k| !(min[k] < max[k])) {
-                let problem = Problem::EmptyBounds {
-                    axis,
-                    min: min[axis],
-                    max: max[axis],
-                };
-                return Err(c.err("bounds", problem));
-            }
-            Some(Bounds { min, max })
-        }
+/// `bounds`: `min < max` on every axis.
+fn bounds<const D: usize>(f: &WorldFile, c: &Checker) -> Result<Option<Bounds<D>>, WorldError> {
+    let Some(b) = &f.bounds else {
+        return Ok(None);
     };
+    let min = c.vector::<D>("bounds.min", &b.min)?;
+    let max = c.vector::<D>("bounds.max", &b.max)?;
+    if let Some(axis) = (0..D).find(|&k| !(min[k] < max[k])) {
+        let problem = Problem::EmptyBounds {
+            axis,
+            min: min[axis],
+            max: max[axis],
+        };
+        return Err(c.err("bounds", problem));
+    }
+    Ok(Some(Bounds { min, max }))
+}
 
-    // Obstacles.
+/// `obstacles`: unique non-empty names, then each obstacle.
+fn obstacles<const D: usize, F: Frame<D>>(
+    f: &WorldFile,
+    c: &Checker,
+    duration: f64,
+) -> Result<Vec<WorldObstacle<D>>, WorldError> {
     let mut obstacles = Vec::with_capacity(f.obstacles.len());
     // The first index of each name (a map, so that many obstacles validate in linear time).
     let mut names: std::collections::HashMap<&str, usize> =
@@ -357,134 +416,167 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
             return Err(c.err(at("name"), problem));
         }
         names.insert(&o.name, i);
-        let d_i = c.optional(&at("d_i"), o.d_i, positive, "a number > 0 or null")?;
-        let a_i = c.optional(&at("a_i"), o.a_i, positive, "a number > 0 or null")?;
-        if let Some(m) = o.motion.as_ref().filter(|m| m.is_keyframed()) {
-            let obstacle = super::motion::obstacle::<D>(c.file, i, o, m, duration, || {
-                Err(c.err(at("motion"), Problem::Motion("no constant part".into())))
-            })?;
-            obstacles.push(WorldObstacle {
-                name: o.name.clone(),
-                obstacle,
-                d_i,
-                a_i,
-            });
-            continue;
-        }
-        for (field, v) in [("center", &o.center), ("semi_axes", &o.semi_axes)] {
-            if v.is_empty() {
-                let message = format!(
-                    "missing field `{field}` (required unless a waypoints or track `motion` gives the pose)"
-                );
-                return Err(c.err(at(field), Problem::Motion(message)));
-            }
-        }
-        let center = c.vector::<D>(&at("center"), &o.center)?;
-        let velocity = c.vector_or_zero::<D>(&at("velocity"), &o.velocity)?;
-        let semi_axes = c.vector::<D>(&at("semi_axes"), &o.semi_axes)?;
-        let semi_axes_rate = c.vector_or_zero::<D>(&at("semi_axes_rate"), &o.semi_axes_rate)?;
-        let orientation = match &o.orientation {
-            None => SMatrix::identity(),
-            Some(a) => {
-                c.angle_values(&at("orientation"), a)?;
-                F::orientation(a).map_err(|m| c.err(at("orientation"), Problem::AngleForm(m)))?
-            }
-        };
-        let angular_velocity = match &o.angular_velocity {
-            None => SMatrix::zeros(),
-            Some(a) => {
-                c.angle_values(&at("angular_velocity"), a)?;
-                F::angular_velocity(a)
-                    .map_err(|m| c.err(at("angular_velocity"), Problem::AngleForm(m)))?
-            }
-        };
-        // Semi-axes at the end of the run must stay finite (no overflow of s0 + ṡ·duration).
-        let end = semi_axes + semi_axes_rate * duration;
-        if let Some(k) = (0..D).find(|&k| !end[k].is_finite()) {
-            let problem = Problem::NonFinite {
-                what: format!("semi-axis {k} at t = {duration}"),
-                value: end[k],
-            };
-            return Err(c.err(at("semi_axes_rate"), problem));
-        }
-        let obstacle = Obstacle::new(
-            center,
-            velocity,
-            orientation,
-            angular_velocity,
-            semi_axes,
-            semi_axes_rate,
-            duration,
-        )
-        .map_err(|e| c.err(at("semi_axes"), Problem::Geometry(e)))?;
-        // The oracle's answers are verified for lengths in [1e-6, 1e6] m (docs/certificate.md,
-        // "Supported scales"); semi-axes are linear in t, so their extremes are at the ends.
-        for k in 0..D {
-            for value in [semi_axes[k], end[k]] {
-                if !(MIN_LENGTH..=MAX_LENGTH).contains(&value) {
-                    let problem = Problem::OutOfRange {
-                        value,
-                        expected: SCALE_RANGE,
-                    };
-                    return Err(c.err(at("semi_axes"), problem));
-                }
-            }
-        }
-        for (what, x) in [
-            ("center", center),
-            ("velocity", center + velocity * duration),
-        ] {
-            if let Some(k) = (0..D).find(|&k| x[k].abs() > MAX_LENGTH) {
-                let problem = Problem::OutOfRange {
-                    value: x[k],
-                    expected: "a coordinate within ±1e6 m over the whole duration (the supported scale)",
-                };
-                return Err(c.err(at(what), problem));
-            }
-        }
+        obstacles.push(obstacle::<D, F>(c, i, o, duration)?);
+    }
+    Ok(obstacles)
+}
+
+/// Obstacle `i`: its gains, then its pose from a keyframed `motion`, or from its own fields
+/// (to which an oscillating `motion` adds its sinusoids).
+fn obstacle<const D: usize, F: Frame<D>>(
+    c: &Checker,
+    i: usize,
+    o: &ObstacleSpec,
+    duration: f64,
+) -> Result<WorldObstacle<D>, WorldError> {
+    let at = |field: &str| format!("obstacles[{i}].{field}");
+    let d_i = c.optional(&at("d_i"), o.d_i, positive, "a number > 0 or null")?;
+    let a_i = c.optional(&at("a_i"), o.a_i, positive, "a number > 0 or null")?;
+    let obstacle = if let Some(m) = o.motion.as_ref().filter(|m| m.is_keyframed()) {
+        super::motion::obstacle::<D>(c.file, i, o, m, duration, || {
+            Err(c.err(at("motion"), Problem::Motion("no constant part".into())))
+        })?
+    } else {
+        let obstacle = constant_obstacle::<D, F>(c, i, o, duration)?;
         // An oscillation adds its sinusoids to this constant model (src/world/motion.rs).
-        let obstacle = match (&o.motion, obstacle.constant()) {
+        match (&o.motion, obstacle.constant()) {
             (Some(m), Some(base)) => {
                 let base = base.clone();
                 super::motion::obstacle::<D>(c.file, i, o, m, duration, || Ok(base))?
             }
             _ => obstacle,
-        };
-        obstacles.push(WorldObstacle {
-            name: o.name.clone(),
-            obstacle,
-            d_i,
-            a_i,
-        });
-    }
+        }
+    };
+    Ok(WorldObstacle {
+        name: o.name.clone(),
+        obstacle,
+        d_i,
+        a_i,
+    })
+}
 
-    // Start and goal inside the domain.
-    if let Some(b) = &bounds {
-        for (what, path, p) in [
-            ("agent", "agent.position", &agent.position),
-            ("goal", "goal", &goal),
-        ] {
-            for axis in 0..D {
-                let (low, high) = (b.min[axis] + agent.radius, b.max[axis] - agent.radius);
-                let value = p[axis];
-                if !(low < value && value < high) {
-                    let problem = Problem::OutsideBounds {
-                        what,
-                        axis,
-                        value,
-                        low,
-                        high,
-                    };
-                    return Err(c.err(path, problem));
-                }
+/// The constant-rate obstacle of obstacle `i`'s own fields (`center`, `velocity`, `semi_axes`,
+/// `semi_axes_rate`, `orientation`, `angular_velocity`), within the supported scales.
+fn constant_obstacle<const D: usize, F: Frame<D>>(
+    c: &Checker,
+    i: usize,
+    o: &ObstacleSpec,
+    duration: f64,
+) -> Result<Obstacle<D>, WorldError> {
+    let at = |field: &str| format!("obstacles[{i}].{field}");
+    for (field, v) in [("center", &o.center), ("semi_axes", &o.semi_axes)] {
+        if v.is_empty() {
+            let message = format!(
+                "missing field `{field}` (required unless a waypoints or track `motion` gives the pose)"
+            );
+            return Err(c.err(at(field), Problem::Motion(message)));
+        }
+    }
+    let center = c.vector::<D>(&at("center"), &o.center)?;
+    let velocity = c.vector_or_zero::<D>(&at("velocity"), &o.velocity)?;
+    let semi_axes = c.vector::<D>(&at("semi_axes"), &o.semi_axes)?;
+    let semi_axes_rate = c.vector_or_zero::<D>(&at("semi_axes_rate"), &o.semi_axes_rate)?;
+    let orientation = match &o.orientation {
+        None => SMatrix::identity(),
+        Some(a) => {
+            c.angle_values(&at("orientation"), a)?;
+            F::orientation(a).map_err(|m| c.err(at("orientation"), Problem::AngleForm(m)))?
+        }
+    };
+    let angular_velocity = match &o.angular_velocity {
+        None => SMatrix::zeros(),
+        Some(a) => {
+            c.angle_values(&at("angular_velocity"), a)?;
+            F::angular_velocity(a)
+                .map_err(|m| c.err(at("angular_velocity"), Problem::AngleForm(m)))?
+        }
+    };
+    // Semi-axes at the end of the run must stay finite (no overflow of s0 + ṡ·duration).
+    let end = semi_axes + semi_axes_rate * duration;
+    if let Some(k) = (0..D).find(|&k| !end[k].is_finite()) {
+        let problem = Problem::NonFinite {
+            what: format!("semi-axis {k} at t = {duration}"),
+            value: end[k],
+        };
+        return Err(c.err(at("semi_axes_rate"), problem));
+    }
+    let obstacle = Obstacle::new(
+        center,
+        velocity,
+        orientation,
+        angular_velocity,
+        semi_axes,
+        semi_axes_rate,
+        duration,
+    )
+    .map_err(|e| c.err(at("semi_axes"), Problem::Geometry(e)))?;
+    // The oracle's answers are verified for lengths in [1e-6, 1e6] m (docs/certificate.md,
+    // "Supported scales"); semi-axes are linear in t, so their extremes are at the ends.
+    for k in 0..D {
+        for value in [semi_axes[k], end[k]] {
+            if !(MIN_LENGTH..=MAX_LENGTH).contains(&value) {
+                let problem = Problem::OutOfRange {
+                    value,
+                    expected: SCALE_RANGE,
+                };
+                return Err(c.err(at("semi_axes"), problem));
             }
         }
     }
+    for (what, x) in [
+        ("center", center),
+        ("velocity", center + velocity * duration),
+    ] {
+        if let Some(k) = (0..D).find(|&k| x[k].abs() > MAX_LENGTH) {
+            let problem = Problem::OutOfRange {
+                value: x[k],
+                expected: "a coordinate within ±1e6 m over the whole duration (the supported scale)",
+            };
+            return Err(c.err(at(what), problem));
+        }
+    }
+    Ok(obstacle)
+}
 
-    // Start and goal outside every obstacle at t = 0.
+/// The agent's ball and the goal lie strictly inside the bounds.
+fn check_inside_bounds<const D: usize>(
+    c: &Checker,
+    b: &Bounds<D>,
+    agent: &Agent<D>,
+    goal: &SVector<f64, D>,
+) -> Result<(), WorldError> {
     for (what, path, p) in [
         ("agent", "agent.position", &agent.position),
-        ("goal", "goal", &goal),
+        ("goal", "goal", goal),
+    ] {
+        for axis in 0..D {
+            let (low, high) = (b.min[axis] + agent.radius, b.max[axis] - agent.radius);
+            let value = p[axis];
+            if !(low < value && value < high) {
+                let problem = Problem::OutsideBounds {
+                    what,
+                    axis,
+                    value,
+                    low,
+                    high,
+                };
+                return Err(c.err(path, problem));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The start and the goal lie outside every obstacle at t = 0.
+fn check_outside_obstacles<const D: usize>(
+    c: &Checker,
+    obstacles: &[WorldObstacle<D>],
+    agent: &Agent<D>,
+    goal: &SVector<f64, D>,
+) -> Result<(), WorldError> {
+    for (what, path, p) in [
+        ("agent", "agent.position", &agent.position),
+        ("goal", "goal", goal),
     ] {
         for (index, o) in obstacles.iter().enumerate() {
             let state = o.obstacle.at(0.0);
@@ -500,53 +592,32 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
             }
         }
     }
+    Ok(())
+}
 
-    let expect = match &f.expect {
-        None => Expectation::default(),
-        Some(e) => {
-            if e.verdict == ExpectedVerdict::Fail && e.reason.trim().is_empty() {
-                return Err(c.err("expect.reason", Problem::MissingReason));
-            }
-            Expectation {
-                verdict: e.verdict,
-                reason: e.reason.clone(),
-            }
-        }
+/// `expect`: a verdict of `"fail"` gives a reason.
+fn expectation(f: &WorldFile, c: &Checker) -> Result<Expectation, WorldError> {
+    let Some(e) = &f.expect else {
+        return Ok(Expectation::default());
     };
-
-    let crowd = f
-        .crowd
-        .as_ref()
-        .map(|s| super::crowd::build::<D>(s, c.file, bounds.as_ref(), &agent, &goal))
-        .transpose()?;
-
-    Ok(World {
-        crowd,
-        name: f.name.clone(),
-        description: f.description.clone(),
-        time,
-        agent,
-        goal,
-        goal_tolerance,
-        field,
-        control,
-        bounds,
-        obstacles,
-        expect,
-        controller: {
-            let params = f.controller;
-            params.validate().map_err(|e| {
-                let problem = Problem::OutOfRange {
-                    value: e.value,
-                    expected: e.expected,
-                };
-                c.err(format!("controller.{}", e.field), problem)
-            })?;
-            params
-        },
-        perception: match &f.perception {
-            None => None,
-            Some(p) => Some(p.to_params(c.file, time.dt)?),
-        },
+    if e.verdict == ExpectedVerdict::Fail && e.reason.trim().is_empty() {
+        return Err(c.err("expect.reason", Problem::MissingReason));
+    }
+    Ok(Expectation {
+        verdict: e.verdict,
+        reason: e.reason.clone(),
     })
+}
+
+/// `controller`: the chosen controller's parameters, in range.
+fn controller(f: &WorldFile, c: &Checker) -> Result<ControllerParams, WorldError> {
+    let params = f.controller;
+    params.validate().map_err(|e| {
+        let problem = Problem::OutOfRange {
+            value: e.value,
+            expected: e.expected,
+        };
+        c.err(format!("controller.{}", e.field), problem)
+    })?;
+    Ok(params)
 }
