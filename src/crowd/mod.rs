@@ -1,6 +1,7 @@
 //! Crowds: pedestrians moved by the social force model, each an elliptical obstacle.
 //!
 //! - [`social_force`]: the model of Helbing & Molnár (1995) and its semi-implicit Euler step;
+//! - [`generate`]: pedestrians drawn at random with the crate's portable generator;
 //! - [`neighbours`]: the cell list that finds the pairs the social force's cutoff keeps;
 //! - [`pedestrian_motion`]: the [`Motion`](crate::geometry::motion::Motion) of one pedestrian,
 //!   the piecewise-linear path through its states, with its exact rates and speed bound;
@@ -11,6 +12,7 @@
 //! run calls [`Crowd::build`], which makes fresh tracks, so a world run twice runs the same.
 //! The math, the in-step motion and what the certificate covers are in docs/crowds.md.
 
+pub mod generate;
 pub mod neighbours;
 pub mod pedestrian_motion;
 pub mod social_force;

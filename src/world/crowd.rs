@@ -3,15 +3,16 @@
 //! [`Crowd`].
 //!
 //! Pedestrians are listed (`pedestrians`) and/or generated (`generate`: a count, a seed, a
-//! region, a speed range and a rule for the goals). Generated pedestrians are drawn with the
-//! campaign's portable generator ([`Rng`]), uniformly in the region, and kept when their
-//! bounding circle is clear, by `margin`, of every other pedestrian, of the walls, and of the
-//! agent's ball at the start and at the goal; so the same file gives the same crowd everywhere.
+//! region, a speed range and a rule for the goals). This module checks the section; generated
+//! pedestrians are drawn by [`crate::crowd::generate`], uniformly in the region inset from the
+//! walls, and kept when their bounding circle is clear, by `margin`, of every other pedestrian,
+//! of the walls, and of the agent's ball at the start and at the goal; so the same file gives
+//! the same crowd everywhere.
 
 use nalgebra::{SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::campaign::rng::Rng;
+use crate::crowd::generate::{Draw, Goals};
 use crate::crowd::{Crowd, OnArrival, Pedestrian, SocialForceParams};
 
 use super::error::{Problem, WorldError};
@@ -226,9 +227,6 @@ pub struct GenerateSpec {
     pub margin: f64,
 }
 
-/// Draws per generated pedestrian before generation is declared infeasible.
-const ATTEMPTS: usize = 10_000;
-
 fn default_semi_axes<const D: usize>() -> SVector<f64, D> {
     let mut s = SVector::<f64, D>::zeros();
     s[0] = 0.15;
@@ -328,10 +326,51 @@ pub(crate) fn build<const D: usize>(
     goal: &SVector<f64, D>,
 ) -> Result<Crowd<D>, WorldError> {
     let c = Ctx { file };
-    let m = &spec.model;
+    let params = social_force_params(&c, &spec.model)?;
+    let agent_strength = c.number(
+        "crowd.agent_strength",
+        spec.agent_strength,
+        spec.agent_strength >= 0.0,
+        "a number ≥ 0",
+    )?;
+    let walls = match (spec.walls, bounds) {
+        (true, Some(b)) => Some((planar(&b.min), planar(&b.max))),
+        _ => None,
+    };
+    let mut pedestrians = listed::<D>(&c, &spec.pedestrians, bounds)?;
+    if let Some(g) = &spec.generate {
+        generate(&c, g, bounds, agent, goal, &mut pedestrians)?;
+    }
+    let crowd = Crowd {
+        params,
+        on_arrival: match spec.on_arrival {
+            OnArrivalSpec::Stop => OnArrival::Stop,
+            OnArrivalSpec::Loop => OnArrival::Loop,
+        },
+        agent_strength: spec.react_to_agent.then_some(agent_strength),
+        walls,
+        pedestrians,
+        decision_period: spec
+            .decision_period
+            .map(|p| {
+                c.number(
+                    "crowd.decision_period",
+                    p,
+                    p > 0.0 && p <= 1e6,
+                    "a time in (0, 1e6] s or null",
+                )
+            })
+            .transpose()?,
+    };
+    check_clear(&c, &crowd, agent, goal)?;
+    Ok(crowd)
+}
+
+/// `crowd.model`: the social force model's parameters, in range.
+fn social_force_params(c: &Ctx, m: &SocialForceSpec) -> Result<SocialForceParams, WorldError> {
     let at = |k: &str| format!("crowd.model.{k}");
     let pos = |x: f64| x > 0.0;
-    let params = SocialForceParams {
+    Ok(SocialForceParams {
         tau: c.number(&at("tau"), m.tau, pos(m.tau), "a number > 0")?,
         strength: c.number(
             &at("strength"),
@@ -389,19 +428,18 @@ pub(crate) fn build<const D: usize>(
             None => f64::INFINITY,
             Some(x) => c.number(&at("cutoff"), x, pos(x), "a number > 0 or null")?,
         },
-    };
-    let agent_strength = c.number(
-        "crowd.agent_strength",
-        spec.agent_strength,
-        spec.agent_strength >= 0.0,
-        "a number ≥ 0",
-    )?;
-    let walls = match (spec.walls, bounds) {
-        (true, Some(b)) => Some((planar(&b.min), planar(&b.max))),
-        _ => None,
-    };
+    })
+}
+
+/// `crowd.pedestrians`: the listed pedestrians, inside the bounds.
+fn listed<const D: usize>(
+    c: &Ctx,
+    specs: &[PedestrianSpec],
+    bounds: Option<&Bounds<D>>,
+) -> Result<Vec<Pedestrian<D>>, WorldError> {
+    let pos = |x: f64| x > 0.0;
     let mut pedestrians = Vec::new();
-    for (i, p) in spec.pedestrians.iter().enumerate() {
+    for (i, p) in specs.iter().enumerate() {
         let at = |k: &str| format!("crowd.pedestrians[{i}].{k}");
         let position = c.vector::<D>(&at("position"), &p.position)?;
         let velocity = match &p.velocity {
@@ -447,31 +485,16 @@ pub(crate) fn build<const D: usize>(
             semi_axes,
         });
     }
-    if let Some(g) = &spec.generate {
-        generate(&c, g, bounds, agent, goal, &mut pedestrians)?;
-    }
-    let crowd = Crowd {
-        params,
-        on_arrival: match spec.on_arrival {
-            OnArrivalSpec::Stop => OnArrival::Stop,
-            OnArrivalSpec::Loop => OnArrival::Loop,
-        },
-        agent_strength: spec.react_to_agent.then_some(agent_strength),
-        walls,
-        pedestrians,
-        decision_period: spec
-            .decision_period
-            .map(|p| {
-                c.number(
-                    "crowd.decision_period",
-                    p,
-                    p > 0.0 && p <= 1e6,
-                    "a time in (0, 1e6] s or null",
-                )
-            })
-            .transpose()?,
-    };
-    // Neither the agent nor its goal inside a pedestrian at t = 0.
+    Ok(pedestrians)
+}
+
+/// Neither the agent nor its goal inside a pedestrian at t = 0.
+fn check_clear<const D: usize>(
+    c: &Ctx,
+    crowd: &Crowd<D>,
+    agent: &Agent<D>,
+    goal: &SVector<f64, D>,
+) -> Result<(), WorldError> {
     let (obstacles, _) = crowd
         .build(1.0, 0.0)
         .map_err(|e| c.err("crowd", Problem::Geometry(e)))?;
@@ -493,7 +516,7 @@ pub(crate) fn build<const D: usize>(
             }
         }
     }
-    Ok(crowd)
+    Ok(())
 }
 
 /// Draws `g.count` pedestrians (see the module documentation) and appends them.
@@ -546,69 +569,29 @@ fn generate<const D: usize>(
             "no room for a pedestrian inside the region and the walls",
         ));
     }
-    let keep_clear = [
-        (planar(&agent.position), agent.radius + radius + margin),
-        (planar(goal), agent.radius + radius + margin),
-    ];
-    let mut rng = Rng::from_seed(g.seed);
+    let draw = Draw {
+        count: g.count,
+        seed: g.seed,
+        region: (a, b),
+        heights: (min[D - 1], max[D - 1]),
+        speed: (lo, hi),
+        goals: match g.goals {
+            GoalRule::OppositeX => Goals::OppositeX,
+            GoalRule::OppositeY => Goals::OppositeY,
+            GoalRule::Uniform => Goals::Uniform,
+        },
+        semi_axes,
+        margin,
+        keep_clear: vec![
+            (planar(&agent.position), agent.radius + radius + margin),
+            (planar(goal), agent.radius + radius + margin),
+        ],
+    };
     let first = out.len();
-    for n in 0..g.count {
-        let mut placed = false;
-        for _ in 0..ATTEMPTS {
-            let p = Vector2::new(rng.uniform(a.x, b.x), rng.uniform(a.y, b.y));
-            let height = if D == 3 {
-                rng.uniform(min[2], max[2])
-            } else {
-                0.0
-            };
-            let speed = rng.uniform(lo, hi);
-            let forward = rng.coin();
-            let goals = match g.goals {
-                GoalRule::OppositeX => {
-                    let far = if forward { b.x } else { a.x };
-                    vec![Vector2::new(far, p.y), p]
-                }
-                GoalRule::OppositeY => {
-                    let far = if forward { b.y } else { a.y };
-                    vec![Vector2::new(p.x, far), p]
-                }
-                GoalRule::Uniform => (0..2)
-                    .map(|_| Vector2::new(rng.uniform(a.x, b.x), rng.uniform(a.y, b.y)))
-                    .collect(),
-            };
-            if keep_clear.iter().any(|(q, r)| (p - q).norm() < *r) {
-                continue;
-            }
-            let other_radius = |o: &Pedestrian<D>| o.semi_axes[0].max(o.semi_axes[1]);
-            if out
-                .iter()
-                .any(|o| (p - o.position).norm() < radius + other_radius(o) + margin)
-            {
-                continue;
-            }
-            let to_goal = goals[0] - p;
-            let velocity = if to_goal.norm() > 0.0 {
-                to_goal * (speed / to_goal.norm())
-            } else {
-                Vector2::zeros()
-            };
-            out.push(Pedestrian {
-                position: p,
-                height,
-                velocity,
-                goals,
-                desired_speed: speed,
-                semi_axes,
-            });
-            placed = true;
-            break;
-        }
-        if !placed {
-            return Err(c.say(
-                "crowd.generate.count",
-                format!("could place only {n} of {} pedestrians ({} listed before) clear of each other, the walls and the agent's start and goal", g.count, first),
-            ));
-        }
-    }
-    Ok(())
+    draw.draw(out).map_err(|n| {
+        c.say(
+            "crowd.generate.count",
+            format!("could place only {n} of {} pedestrians ({} listed before) clear of each other, the walls and the agent's start and goal", g.count, first),
+        )
+    })
 }
