@@ -364,6 +364,88 @@ impl CampaignSpec {
     /// `control`, `goal_tolerance` and `agent.mass` satisfy the world file's rules.
     pub fn check(&self, file: &str) -> Result<(), CampaignError> {
         let err = |path: &str, message: String| Err(CampaignError::spec(file, path, message));
+        self.check_region(file)?;
+        let d = self.dimension;
+        let range = |path: &str, x: Range, ok: fn(f64) -> bool, expected: &str| {
+            check_range(file, path, x, ok, expected)
+        };
+        let number = |path: &str, x: f64, ok: fn(f64) -> bool, expected: &str| {
+            check_number(file, path, x, ok, expected)
+        };
+        let non_negative = |x: f64| x >= 0.0;
+        let positive = |x: f64| x > 0.0;
+        range(
+            "agent.radius",
+            self.agent.radius,
+            non_negative,
+            "numbers ≥ 0",
+        )?;
+        if let Some(u) = self.agent.max_input {
+            range("agent.max_input", u, positive, "numbers > 0 (or null)")?;
+        }
+        number(
+            "start_goal.inset",
+            self.start_goal.inset,
+            non_negative,
+            "a number ≥ 0",
+        )?;
+        number(
+            "start_goal.margin",
+            self.start_goal.margin,
+            non_negative,
+            "a number ≥ 0",
+        )?;
+        number(
+            "start_goal.min_distance",
+            self.start_goal.min_distance,
+            non_negative,
+            "a number ≥ 0",
+        )?;
+        self.check_obstacles(file)?;
+        if !(1..=MAX_ATTEMPTS).contains(&self.max_attempts) {
+            return err(
+                "max_attempts",
+                format!(
+                    "{} is out of range: expected 1 to {MAX_ATTEMPTS}",
+                    self.max_attempts
+                ),
+            );
+        }
+        // Room for start and goal.
+        let inset = self.start_goal.inset;
+        if let Some(k) = (0..d).find(|&k| !(2.0 * inset < self.region.max[k] - self.region.min[k]))
+        {
+            return err(
+                "start_goal.inset",
+                format!(
+                    "{inset} leaves no room along axis {k} of the region (width {})",
+                    self.region.max[k] - self.region.min[k]
+                ),
+            );
+        }
+        if self.bounds && !(inset > self.agent.radius[1]) {
+            return err(
+                "start_goal.inset",
+                format!(
+                    "{inset} must exceed the largest agent radius {} in a bounded domain",
+                    self.agent.radius[1]
+                ),
+            );
+        }
+        if let Some(k) = &self.crowd {
+            k.check(self)
+                .or_else(|(path, message)| err(&path, message))?;
+        }
+        if let Some(k) = &self.crowdnav {
+            k.check(self)
+                .or_else(|(path, message)| err(&path, message))?;
+        }
+        self.check_world_parameters(file)
+    }
+
+    /// Checks `dimension` and `region` (of that dimension, finite, `min < max`).
+    fn check_region(&self, file: &str) -> Result<(), CampaignError> {
+        let err = |path: &str, message: String| Err(CampaignError::spec(file, path, message));
         if !(self.dimension == 2 || self.dimension == 3) {
             return err(
                 "dimension",
@@ -397,60 +479,21 @@ impl CampaignSpec {
                 ),
             );
         }
+        Ok(())
+    }
+
+    /// Checks the `obstacles` knobs.
+    fn check_obstacles(&self, file: &str) -> Result<(), CampaignError> {
+        let err = |path: &str, message: String| Err(CampaignError::spec(file, path, message));
         let range = |path: &str, x: Range, ok: fn(f64) -> bool, expected: &str| {
-            if let Some(k) = (0..2).find(|&k| !x[k].is_finite()) {
-                return err(path, format!("component {k} is not finite: {}", x[k]));
-            }
-            if !(x[0] <= x[1]) {
-                return err(
-                    path,
-                    format!("[{}, {}] is not a range [min, max]", x[0], x[1]),
-                );
-            }
-            if !(ok(x[0]) && ok(x[1])) {
-                return err(path, format!("[{}, {}]: expected {expected}", x[0], x[1]));
-            }
-            Ok(())
+            check_range(file, path, x, ok, expected)
         };
         let number = |path: &str, x: f64, ok: fn(f64) -> bool, expected: &str| {
-            if !x.is_finite() {
-                return err(path, format!("the value is not finite: {x}"));
-            }
-            if !ok(x) {
-                return err(path, format!("{x} is out of range: expected {expected}"));
-            }
-            Ok(())
+            check_number(file, path, x, ok, expected)
         };
         let non_negative = |x: f64| x >= 0.0;
         let positive = |x: f64| x > 0.0;
         let o = &self.obstacles;
-        range(
-            "agent.radius",
-            self.agent.radius,
-            non_negative,
-            "numbers ≥ 0",
-        )?;
-        if let Some(u) = self.agent.max_input {
-            range("agent.max_input", u, positive, "numbers > 0 (or null)")?;
-        }
-        number(
-            "start_goal.inset",
-            self.start_goal.inset,
-            non_negative,
-            "a number ≥ 0",
-        )?;
-        number(
-            "start_goal.margin",
-            self.start_goal.margin,
-            non_negative,
-            "a number ≥ 0",
-        )?;
-        number(
-            "start_goal.min_distance",
-            self.start_goal.min_distance,
-            non_negative,
-            "a number ≥ 0",
-        )?;
         if o.count[0] > o.count[1] {
             return err(
                 "obstacles.count",
@@ -494,45 +537,7 @@ impl CampaignSpec {
                 "not with obstacles.oscillation: an obstacle follows one motion model".to_string(),
             );
         }
-        if !(1..=MAX_ATTEMPTS).contains(&self.max_attempts) {
-            return err(
-                "max_attempts",
-                format!(
-                    "{} is out of range: expected 1 to {MAX_ATTEMPTS}",
-                    self.max_attempts
-                ),
-            );
-        }
-        // Room for start and goal.
-        let inset = self.start_goal.inset;
-        if let Some(k) = (0..d).find(|&k| !(2.0 * inset < self.region.max[k] - self.region.min[k]))
-        {
-            return err(
-                "start_goal.inset",
-                format!(
-                    "{inset} leaves no room along axis {k} of the region (width {})",
-                    self.region.max[k] - self.region.min[k]
-                ),
-            );
-        }
-        if self.bounds && !(inset > self.agent.radius[1]) {
-            return err(
-                "start_goal.inset",
-                format!(
-                    "{inset} must exceed the largest agent radius {} in a bounded domain",
-                    self.agent.radius[1]
-                ),
-            );
-        }
-        if let Some(k) = &self.crowd {
-            k.check(self)
-                .or_else(|(path, message)| err(&path, message))?;
-        }
-        if let Some(k) = &self.crowdnav {
-            k.check(self)
-                .or_else(|(path, message)| err(&path, message))?;
-        }
-        self.check_world_parameters(file)
+        Ok(())
     }
 
     /// Checks `time`, `field`, `control`, `goal_tolerance` and `agent.mass` with the world
@@ -633,4 +638,46 @@ fn overlay(base: &mut serde_json::Value, top: serde_json::Value) {
         }
         (slot, value) => *slot = value,
     }
+}
+
+/// A range `[min, max]` of finite numbers, each satisfying `ok`.
+fn check_range(
+    file: &str,
+    path: &str,
+    x: Range,
+    ok: fn(f64) -> bool,
+    expected: &str,
+) -> Result<(), CampaignError> {
+    let err = |path: &str, message: String| Err(CampaignError::spec(file, path, message));
+    if let Some(k) = (0..2).find(|&k| !x[k].is_finite()) {
+        return err(path, format!("component {k} is not finite: {}", x[k]));
+    }
+    if !(x[0] <= x[1]) {
+        return err(
+            path,
+            format!("[{}, {}] is not a range [min, max]", x[0], x[1]),
+        );
+    }
+    if !(ok(x[0]) && ok(x[1])) {
+        return err(path, format!("[{}, {}]: expected {expected}", x[0], x[1]));
+    }
+    Ok(())
+}
+
+/// A finite number satisfying `ok`.
+fn check_number(
+    file: &str,
+    path: &str,
+    x: f64,
+    ok: fn(f64) -> bool,
+    expected: &str,
+) -> Result<(), CampaignError> {
+    let err = |path: &str, message: String| Err(CampaignError::spec(file, path, message));
+    if !x.is_finite() {
+        return err(path, format!("the value is not finite: {x}"));
+    }
+    if !ok(x) {
+        return err(path, format!("{x} is out of range: expected {expected}"));
+    }
+    Ok(())
 }
