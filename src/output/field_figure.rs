@@ -51,60 +51,9 @@ pub fn plot_field_2d<F>(
 where
     F: Fn(Vector2<f64>) -> Vector2<f64>,
 {
-    check_samples(path, samples)?;
-    check_point(path, "the goal", &scene.goal)?;
-    if view.grid < 2 || !view.t.is_finite() {
-        let message = format!(
-            "a field figure needs grid ≥ 2 and a finite time (grid {}, t = {})",
-            view.grid, view.t
-        );
-        return Err(OutputError::BadInput {
-            path: path.to_path_buf(),
-            message,
-        });
-    }
-    if let Some((min, max)) = &scene.bounds {
-        check_point(path, "the bounds", min)?;
-        check_point(path, "the bounds", max)?;
-    }
+    let extent = checked_extent(path, scene, view, samples)?;
+    let legend = legend(scene, view, samples);
     let axes = (0, 1);
-    let extent = match &view.area {
-        Some((min, max)) => {
-            check_point(path, "the area", min)?;
-            check_point(path, "the area", max)?;
-            if !(min[0] < max[0] && min[1] < max[1]) {
-                let message = format!("the area [{min:?}, {max:?}] is empty");
-                return Err(OutputError::BadInput {
-                    path: path.to_path_buf(),
-                    message,
-                });
-            }
-            let mut e = Extent::empty();
-            e.include(min[0], min[1]);
-            e.include(max[0], max[1]);
-            e
-        }
-        None => scene_extent(scene, samples, &[view.t], axes),
-    };
-    let states: Vec<_> = scene.obstacles.iter().map(|o| o.at(view.t)).collect();
-    let mut legend = Vec::new();
-    if !samples.is_empty() {
-        legend.push((Symbol::Line(PATH_BLUE, 2), "path".to_string()));
-        legend.push((Symbol::Dot(START_GREEN, 6), "start".to_string()));
-    }
-    legend.push((Symbol::Cross(GOAL_RED), "goal".to_string()));
-    if scene.obstacles.iter().any(|o| !is_static(o)) {
-        legend.push((
-            Symbol::Line(BLACK, 2),
-            format!("obstacle at t = {} s", format_time(view.t)),
-        ));
-    }
-    if scene.obstacles.iter().any(is_static) {
-        legend.push((Symbol::Patch(STATIC_FILL), "static obstacle".to_string()));
-    }
-    if scene.bounds.is_some() {
-        legend.push((Symbol::Line(WALL_BROWN, 3), "walls (bounds)".to_string()));
-    }
     let columns = legend_columns(&legend, WIDTH);
     let legend_h = legend_height(legend.len(), columns);
     // A square chart (before framing) plus the colour bar.
@@ -120,34 +69,7 @@ where
         let pad = if view.area.is_some() { 0.0 } else { 0.04 };
         let frame = extent.framed(pad, w, h);
         let mut chart = build_chart(&chart_area, frame, "x [m]", "y [m]")?;
-        // Grid of cell size `cell` covering the frame, arrows of 0.8 cell.
-        let cell = (frame.x1 - frame.x0).max(frame.y1 - frame.y0) / view.grid as f64;
-        let (nx, ny) = (
-            ((frame.x1 - frame.x0) / cell).floor() as usize,
-            ((frame.y1 - frame.y0) / cell).floor() as usize,
-        );
-        let length = 0.8 * cell;
-        let mut arrows = Vec::new();
-        for a in 0..nx.max(1) {
-            for b in 0..ny.max(1) {
-                let p = Vector2::new(
-                    frame.x0 + (a as f64 + 0.5) * cell,
-                    frame.y0 + (b as f64 + 0.5) * cell,
-                );
-                let outside = scene.bounds.is_some_and(|(min, max)| {
-                    p.x < min.x || p.x > max.x || p.y < min.y || p.y > max.y
-                });
-                if outside || states.iter().any(|s| s.contains(&p)) {
-                    continue;
-                }
-                let h = field(p);
-                let norm = h.norm();
-                if !(norm.is_finite() && norm > 0.0) {
-                    continue;
-                }
-                arrows.push((arrow(p, h / norm, length), norm));
-            }
-        }
+        let arrows = arrows(frame, scene, &field, view);
         let top_norm = arrows.iter().map(|(_, n)| *n).fold(0.0, f64::max);
         for (shaft_and_head, norm) in arrows {
             let color = colormap(norm / top_norm);
@@ -185,6 +107,117 @@ where
         draw_legend(&legend_area, &legend, columns)?;
         Ok(())
     })
+}
+
+/// Checks the inputs of [`plot_field_2d`] and returns the extent to frame.
+fn checked_extent(
+    path: &Path,
+    scene: &Scene<'_, 2>,
+    view: &FieldView,
+    samples: &[Sample<2>],
+) -> Result<Extent, OutputError> {
+    check_samples(path, samples)?;
+    check_point(path, "the goal", &scene.goal)?;
+    if view.grid < 2 || !view.t.is_finite() {
+        let message = format!(
+            "a field figure needs grid ≥ 2 and a finite time (grid {}, t = {})",
+            view.grid, view.t
+        );
+        return Err(OutputError::BadInput {
+            path: path.to_path_buf(),
+            message,
+        });
+    }
+    if let Some((min, max)) = &scene.bounds {
+        check_point(path, "the bounds", min)?;
+        check_point(path, "the bounds", max)?;
+    }
+    let axes = (0, 1);
+    Ok(match &view.area {
+        Some((min, max)) => {
+            check_point(path, "the area", min)?;
+            check_point(path, "the area", max)?;
+            if !(min[0] < max[0] && min[1] < max[1]) {
+                let message = format!("the area [{min:?}, {max:?}] is empty");
+                return Err(OutputError::BadInput {
+                    path: path.to_path_buf(),
+                    message,
+                });
+            }
+            let mut e = Extent::empty();
+            e.include(min[0], min[1]);
+            e.include(max[0], max[1]);
+            e
+        }
+        None => scene_extent(scene, samples, &[view.t], axes),
+    })
+}
+
+/// The legend's entries of [`plot_field_2d`].
+fn legend(scene: &Scene<'_, 2>, view: &FieldView, samples: &[Sample<2>]) -> Vec<(Symbol, String)> {
+    let mut legend = Vec::new();
+    if !samples.is_empty() {
+        legend.push((Symbol::Line(PATH_BLUE, 2), "path".to_string()));
+        legend.push((Symbol::Dot(START_GREEN, 6), "start".to_string()));
+    }
+    legend.push((Symbol::Cross(GOAL_RED), "goal".to_string()));
+    if scene.obstacles.iter().any(|o| !is_static(o)) {
+        legend.push((
+            Symbol::Line(BLACK, 2),
+            format!("obstacle at t = {} s", format_time(view.t)),
+        ));
+    }
+    if scene.obstacles.iter().any(is_static) {
+        legend.push((Symbol::Patch(STATIC_FILL), "static obstacle".to_string()));
+    }
+    if scene.bounds.is_some() {
+        legend.push((Symbol::Line(WALL_BROWN, 3), "walls (bounds)".to_string()));
+    }
+    legend
+}
+
+/// The arrows of [`plot_field_2d`] on a grid covering `frame` (each with the norm of `field`),
+/// skipping grid points outside the bounds, inside an obstacle at `view.t`, or where the field is
+/// zero or not finite.
+fn arrows<F>(
+    frame: Extent,
+    scene: &Scene<'_, 2>,
+    field: &F,
+    view: &FieldView,
+) -> Vec<(Vec<(f64, f64)>, f64)>
+where
+    F: Fn(Vector2<f64>) -> Vector2<f64>,
+{
+    let states: Vec<_> = scene.obstacles.iter().map(|o| o.at(view.t)).collect();
+    // Grid of cell size `cell` covering the frame, arrows of 0.8 cell.
+    let cell = (frame.x1 - frame.x0).max(frame.y1 - frame.y0) / view.grid as f64;
+    let (nx, ny) = (
+        ((frame.x1 - frame.x0) / cell).floor() as usize,
+        ((frame.y1 - frame.y0) / cell).floor() as usize,
+    );
+    let length = 0.8 * cell;
+    let mut arrows = Vec::new();
+    for a in 0..nx.max(1) {
+        for b in 0..ny.max(1) {
+            let p = Vector2::new(
+                frame.x0 + (a as f64 + 0.5) * cell,
+                frame.y0 + (b as f64 + 0.5) * cell,
+            );
+            let outside = scene
+                .bounds
+                .is_some_and(|(min, max)| p.x < min.x || p.x > max.x || p.y < min.y || p.y > max.y);
+            if outside || states.iter().any(|s| s.contains(&p)) {
+                continue;
+            }
+            let h = field(p);
+            let norm = h.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                continue;
+            }
+            arrows.push((arrow(p, h / norm, length), norm));
+        }
+    }
+    arrows
 }
 
 /// The colour of a magnitude `s ∈ [0, 1]` (viridis from dark purple to green; the palest
