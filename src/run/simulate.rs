@@ -219,19 +219,15 @@ pub(crate) struct RunTally<'a, const D: usize> {
     pub path: f64,
 }
 
-/// The report of a run from its tally: the failures in their fixed order (wall-time limit,
-/// numerical failure,
-/// timeout, first penetration, first certified contact, first undecided interval, oracle
-/// errors, then the pass criteria of [`Report::judge`]), non-finite values replaced and
-/// reported, the verdict judged; `wall_time_s` is left at 0 for the caller.
-pub(crate) fn build_report<const D: usize>(r: &RunTally<'_, D>) -> Report
+/// The failures of a run from its tally, in their fixed order (wall-time limit, numerical
+/// failure, timeout, first penetration, first certified contact, first undecided interval,
+/// oracle errors).
+fn failures<const D: usize>(r: &RunTally<'_, D>) -> Vec<String>
 where
     ObstacleState<D>: Oracle<D>,
 {
-    let (world, f, monitor) = (r.world, r.findings, r.monitor);
-    let dt = world.time.dt;
+    let (dt, f, monitor) = (r.world.time.dt, r.findings, r.monitor);
     let cert = &f.certificate;
-    let certified = cert.certified_min_clearance.filter(|_| cert.intervals > 0);
     let name = |i: usize| monitor.name(i).to_string();
     let mut failures: Vec<String> = r.wall_time_limit.iter().cloned().collect();
     failures.extend(r.numerical.iter().cloned());
@@ -275,6 +271,24 @@ where
             f.oracle_errors
         ));
     }
+    failures
+}
+
+/// The report of a run from its tally: the failures in their fixed order (wall-time limit,
+/// numerical failure,
+/// timeout, first penetration, first certified contact, first undecided interval, oracle
+/// errors, then the pass criteria of [`Report::judge`]), non-finite values replaced and
+/// reported, the verdict judged; `wall_time_s` is left at 0 for the caller.
+pub(crate) fn build_report<const D: usize>(r: &RunTally<'_, D>) -> Report
+where
+    ObstacleState<D>: Oracle<D>,
+{
+    let (world, f, monitor) = (r.world, r.findings, r.monitor);
+    let dt = world.time.dt;
+    let cert = &f.certificate;
+    let certified = cert.certified_min_clearance.filter(|_| cert.intervals > 0);
+    let name = |i: usize| monitor.name(i).to_string();
+    let failures = failures(r);
     let mut report = Report {
         world: world.name.clone(),
         dimension: D,
