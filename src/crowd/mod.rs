@@ -21,7 +21,7 @@ use std::sync::{Arc, RwLock};
 
 use nalgebra::{SVector, Vector2};
 
-pub use pedestrian_motion::{PedestrianMotion, Track};
+pub use pedestrian_motion::{PedestrianMotion, PedestrianTrack};
 pub use social_force::{
     AgentSeen, OnArrival, PedestrianGoals, PedestrianState, SocialForce, SocialForceParams,
 };
@@ -98,7 +98,7 @@ impl<const D: usize> Crowd<D> {
         let mut states = Vec::with_capacity(self.pedestrians.len());
         for (i, p) in self.pedestrians.iter().enumerate() {
             let heading = p.initial_heading();
-            let track = Arc::new(RwLock::new(Track::new(dt, p.position, heading)));
+            let track = Arc::new(RwLock::new(PedestrianTrack::new(dt, p.position, heading)));
             let motion = PedestrianMotion {
                 track: track.clone(),
                 semi_axes: p.semi_axes,
@@ -156,7 +156,7 @@ impl<const D: usize> Crowd<D> {
 pub struct CrowdDriver<const D: usize> {
     model: SocialForce,
     states: Vec<PedestrianState>,
-    tracks: Vec<Arc<RwLock<Track>>>,
+    tracks: Vec<Arc<RwLock<PedestrianTrack>>>,
     dt: f64,
     /// Steps per decision (1: the model steps every step).
     decision_steps: usize,

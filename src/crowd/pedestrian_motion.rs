@@ -1,10 +1,10 @@
 //! The motion of one pedestrian: the piecewise-linear path through its states at the steps.
 //!
 //! The crowd's driver appends the state `(x_k, θ_k)` of step k (time `t_k = k·dt`) to a
-//! [`Track`] shared with every clone of the pedestrian's obstacle. On `[t_k, t_{k+1}]` the
-//! center moves on the segment `c(t) = x_k + λ (x_{k+1} − x_k)` and the heading turns linearly,
-//! `θ(t) = θ_k + λ Δθ_k`, with `λ = (t − t_k)/(t_{k+1} − t_k)` and `Δθ_k` the wrapped heading
-//! difference (`|Δθ_k| ≤ π`). The rates are constant on the segment: `ċ = Δx_k/dt`,
+//! [`PedestrianTrack`] shared with every clone of the pedestrian's obstacle. On
+//! `[t_k, t_{k+1}]` the center moves on the segment `c(t) = x_k + λ (x_{k+1} − x_k)` and the
+//! heading turns linearly, `θ(t) = θ_k + λ Δθ_k`, with `λ = (t − t_k)/(t_{k+1} − t_k)` and
+//! `Δθ_k` the wrapped heading difference (`|Δθ_k| ≤ π`). The rates are constant on the segment: `ċ = Δx_k/dt`,
 //! `ω = Δθ_k/dt`, `ṡ = 0` (the size is constant). So the speed of every boundary point on the
 //! segment is at most `‖Δx_k‖/dt + |Δθ_k|/dt · max_j s_j` (the [`Motion::speed_bound`]).
 //!
@@ -27,7 +27,7 @@ use crate::geometry::obstacle::ObstacleState;
 /// The states of one pedestrian at the steps `t_k = k·dt`, k = 0, 1, … (positions and unwrapped
 /// headings).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Track {
+pub struct PedestrianTrack {
     /// The step `dt`, s.
     pub dt: f64,
     /// `(x_k, θ_k)` for k = 0, 1, …
@@ -36,7 +36,7 @@ pub struct Track {
     turns: Vec<(f64, f64)>,
 }
 
-impl Track {
+impl PedestrianTrack {
     /// A track starting at `(x0, θ0)` with knots every `dt`.
     pub fn new(dt: f64, x0: Vector2<f64>, theta0: f64) -> Self {
         let mut t = Self {
@@ -131,12 +131,12 @@ impl Track {
     }
 }
 
-/// A pedestrian's [`Motion`]: its shared [`Track`], its constant semi-axes (along, across its
-/// heading; in 3D, then vertical) and, in 3D, the height of its center.
+/// A pedestrian's [`Motion`]: its shared [`PedestrianTrack`], its constant semi-axes (along,
+/// across its heading; in 3D, then vertical) and, in 3D, the height of its center.
 #[derive(Debug)]
 pub struct PedestrianMotion<const D: usize> {
     /// The states the driver has computed so far.
-    pub track: Arc<RwLock<Track>>,
+    pub track: Arc<RwLock<PedestrianTrack>>,
     /// The semi-axes (constant).
     pub semi_axes: SVector<f64, D>,
     /// The height (z) of the center in 3D (unused in 2D).
@@ -144,7 +144,7 @@ pub struct PedestrianMotion<const D: usize> {
 }
 
 impl<const D: usize> PedestrianMotion<D> {
-    fn read(&self) -> std::sync::RwLockReadGuard<'_, Track> {
+    fn read(&self) -> std::sync::RwLockReadGuard<'_, PedestrianTrack> {
         // A poisoned lock only means a panic elsewhere; the track itself stays consistent.
         self.track.read().unwrap_or_else(|e| e.into_inner())
     }
@@ -201,9 +201,10 @@ impl<const D: usize> Motion<D> for PedestrianMotion<D> {
         self.embed(x, th, v, w)
     }
 
-    /// The largest [`Track`] segment bound over the segments that `[t0, t1]` meets, rounded
-    /// up; infinite for an interval that reaches past the last known state (the driver has not
-    /// defined the motion there yet, so no bound holds and the certificate cannot clear it).
+    /// The largest [`PedestrianTrack`] segment bound over the segments that `[t0, t1]` meets,
+    /// rounded up; infinite for an interval that reaches past the last known state (the driver
+    /// has not defined the motion there yet, so no bound holds and the certificate cannot clear
+    /// it).
     fn speed_bound(&self, t0: f64, t1: f64) -> f64 {
         let track = self.read();
         let last = track.points.len().saturating_sub(1);

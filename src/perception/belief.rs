@@ -275,10 +275,10 @@ impl<const D: usize> Estimate<D> {
 /// The estimates of one obstacle in the order they reached the controller, and the one in use.
 ///
 /// Every estimate is kept (216 bytes each in 2D, 328 in 3D, one per delivered measurement), so
-/// that the belief at any past tick can be read back ([`Track::at_step`]); a run of `n` steps
+/// that the belief at any past tick can be read back ([`BeliefTrack::at_step`]); a run of `n` steps
 /// with `m` obstacles measured every step holds `n·m` of them.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Track<const D: usize> {
+pub struct BeliefTrack<const D: usize> {
     /// Every estimate with the step index from which the controller uses it (the initial map
     /// at step 0, then one per measurement that arrived).
     pub history: Vec<(u64, Estimate<D>)>,
@@ -287,7 +287,7 @@ pub struct Track<const D: usize> {
     pub current: usize,
 }
 
-impl<const D: usize> Track<D> {
+impl<const D: usize> BeliefTrack<D> {
     /// The estimate the controller uses at control tick `step`: the last one that arrived by
     /// then.
     pub fn at_step(&self, step: u64) -> &Estimate<D> {
@@ -307,7 +307,7 @@ impl<const D: usize> Track<D> {
 #[derive(Debug)]
 pub struct BelievedMotion<const D: usize> {
     /// The track, shared with the perceiver that extends it.
-    pub track: Arc<RwLock<Track<D>>>,
+    pub track: Arc<RwLock<BeliefTrack<D>>>,
     /// The filter's process noise (for the predicted covariance).
     pub process: ProcessNoise,
     /// The `k` of the inflation.

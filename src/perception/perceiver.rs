@@ -21,7 +21,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, RwLock};
 
 use super::PerceptionParams;
-use super::belief::{BelievedMotion, Estimate, Measurement, Track};
+use super::belief::{BeliefTrack, BelievedMotion, Estimate, Measurement};
 use super::noise::GaussianStream;
 use crate::geometry::{GeometryError, Obstacle};
 use crate::sim::Driver;
@@ -55,7 +55,7 @@ pub struct Perceiver<const D: usize> {
     params: PerceptionParams,
     dt: f64,
     truth: Vec<Obstacle<D>>,
-    tracks: Vec<Arc<RwLock<Track<D>>>>,
+    tracks: Vec<Arc<RwLock<BeliefTrack<D>>>>,
     pending: VecDeque<Pending<D>>,
     counts: Arc<RwLock<PerceptionCounts>>,
 }
@@ -74,7 +74,7 @@ impl<const D: usize> Perceiver<D> {
         for (i, o) in truth.iter().enumerate() {
             let mut g = GaussianStream::new(params.seed, i, 0);
             let e = Estimate::initial(&o.at(0.0), &params, &mut g);
-            let track = Arc::new(RwLock::new(Track {
+            let track = Arc::new(RwLock::new(BeliefTrack {
                 history: vec![(0, e)],
                 current: 0,
             }));
@@ -98,7 +98,7 @@ impl<const D: usize> Perceiver<D> {
     }
 
     /// The tracks, in obstacle order (shared with the believed obstacles).
-    pub fn tracks(&self) -> &[Arc<RwLock<Track<D>>>] {
+    pub fn tracks(&self) -> &[Arc<RwLock<BeliefTrack<D>>>] {
         &self.tracks
     }
 
