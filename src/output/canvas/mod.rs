@@ -2,11 +2,11 @@
 //! in-memory SVG written atomically, and the paper's style for obstacle snapshots. By concern:
 //!
 //! - this module: the style (sizes, fonts, colours), extents, charts and rendering;
-//! - [`clip`]: clipping polylines and polygons to the frame;
-//! - [`labels`]: text labels placed without overlaps;
-//! - [`draw`]: obstacles, bounds, the path and its marks;
-//! - [`legend`]: legends;
-//! - [`checks`]: checks of the inputs.
+//! - `clip`: clipping polylines and polygons to the frame;
+//! - `labels`: text labels placed without overlaps;
+//! - `draw`: obstacles, bounds, the path and its marks;
+//! - `legend`: legends;
+//! - `checks`: checks of the inputs.
 //!
 //! Text is emitted as SVG `<text>` elements (plotters' SVG backend without the `ttf` feature),
 //! so no system font is read or needed; the viewer renders the labels.
