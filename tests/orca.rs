@@ -228,6 +228,62 @@ fn orca_in_3d_is_a_clear_error() {
 }
 
 #[test]
+fn compare_and_tune_refuse_orca_on_a_3d_spec_before_running_anything() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("c");
+    for args in [
+        vec![
+            "compare",
+            "--spec",
+            "3d",
+            "--count",
+            "2",
+            "--controllers",
+            "cavf,orca",
+            "--out",
+        ],
+        vec![
+            "tune",
+            "3d",
+            "--controller",
+            "orca",
+            "--trials",
+            "2",
+            "--count",
+            "2",
+            "--out",
+        ],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_cavf"))
+            .args(&args)
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            stderr.contains("orca") && stderr.contains("2D") && stderr.contains("3D"),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panick"), "{stderr}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}
+
+#[test]
+fn orca_has_tunable_parameters_that_make_valid_sections() {
+    use cavf::campaign::tune::{parameters_at, tunable};
+    let rows = tunable(ControllerKind::Orca);
+    let names: Vec<&str> = rows.iter().map(|r| r.name).collect();
+    assert_eq!(names, ["k_f", "k_v", "time_horizon", "wall_time_horizon"]);
+    for x in [0.0, 0.5, 1.0] {
+        let p = parameters_at(ControllerKind::Orca, &vec![x; rows.len()]).unwrap();
+        assert_eq!(p.kind(), ControllerKind::Orca);
+        p.validate().unwrap();
+    }
+}
+
+#[test]
 fn orca_parameters_are_validated_with_their_names() {
     let text = r#"{"name": "t", "time": {"dt": 0.01, "duration": 1.0},
         "agent": {"position": [0.0, 0.0]}, "goal": [1.0, 0.0],

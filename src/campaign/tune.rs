@@ -91,8 +91,15 @@ pub fn tunable(kind: ControllerKind) -> &'static [Tunable] {
         t("kv", 0.5, 16.0),
         t("eta_scale", 0.05, 20.0),
     ];
+    const ORCA: &[Tunable] = &[
+        t("k_f", 0.25, 8.0),
+        t("k_v", 0.5, 16.0),
+        t("time_horizon", 0.25, 8.0),
+        t("wall_time_horizon", 0.25, 8.0),
+    ];
     match kind.name() {
         "nominal" => NOMINAL,
+        "orca" => ORCA,
         "modulation" => MODULATION,
         "cbf" => CBF,
         "apf" => APF,
@@ -111,7 +118,7 @@ pub enum TuneError {
     NoWorlds,
     /// A kind without tunable parameters.
     #[error(
-        "--controller {0}: no tunable parameters are documented for it (tunable: nominal, modulation, cbf, apf)"
+        "--controller {0}: no tunable parameters are documented for it (tunable: nominal, modulation, cbf, apf, orca)"
     )]
     NotTunable(String),
     /// A point that does not make valid parameters (a table out of step with the kind).

@@ -22,6 +22,7 @@ use crate::campaign::{
     CampaignSpec, RESULTS_FILE, Shard, WorldResult, load_spec, merge_dirs, read_results,
     run_campaign, seed_range, write_results, write_summary_files,
 };
+use crate::controllers::modulation::{ModulationParams, ModulationVariant};
 use crate::controllers::{ControllerKind, ControllerParams};
 use crate::output::Report;
 use crate::run::{BackendKind, FileRun, RunOptions, run_world_file};
@@ -33,7 +34,8 @@ use crate::world::{
 #[derive(Debug, Args)]
 pub struct CompareArgs {
     /// The controllers, comma-separated (each with its defaults); `cavf-dhdt` is the CAVF with
-    /// the explicit `∂h/∂t` (`control.time_derivative`).
+    /// the explicit `∂h/∂t` (`control.time_derivative`), `modulation-huber` the modulation
+    /// with the law of Huber's library (`"variant": "huber"`).
     #[arg(
         long,
         value_delimiter = ',',
@@ -127,6 +129,8 @@ impl Entry {
     pub fn name(&self) -> String {
         if self.time_derivative {
             "cavf-dhdt".to_string()
+        } else if self.params == huber_modulation() {
+            "modulation-huber".to_string()
         } else if self.tuned {
             format!("{}-tuned", self.kind.name())
         } else {
@@ -141,8 +145,25 @@ impl std::fmt::Display for Entry {
     }
 }
 
-/// A `--controllers` item: a kind, or `cavf-dhdt`.
+/// The modulation with the law of Huber's library (`"variant": "huber"`), otherwise its
+/// defaults: the `--controllers` item `modulation-huber`.
+fn huber_modulation() -> ControllerParams {
+    ControllerParams::Modulation(ModulationParams {
+        variant: ModulationVariant::Huber,
+        ..ModulationParams::default()
+    })
+}
+
+/// A `--controllers` item: a kind, `cavf-dhdt`, or `modulation-huber`.
 pub fn parse_entry(name: &str) -> Result<Entry, String> {
+    if name == "modulation-huber" {
+        return Ok(Entry {
+            kind: ControllerKind::Modulation,
+            time_derivative: false,
+            params: huber_modulation(),
+            tuned: false,
+        });
+    }
     if name == "cavf-dhdt" {
         return Ok(Entry {
             kind: ControllerKind::Cavf,
@@ -256,6 +277,16 @@ fn entries(args: &CompareArgs) -> Result<Vec<Entry>, CliError> {
     Ok(entries)
 }
 
+/// Refuses, before anything runs, a controller that does not run in worlds of `dimension`.
+pub fn check_dimension(entries: &[Entry], dimension: usize) -> Result<(), CliError> {
+    match entries.iter().find(|e| !e.kind.supports(dimension)) {
+        Some(e) => Err(CliError::input(format!(
+            "--controllers: {e} runs in 2D worlds only, and the spec is {dimension}D"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// `cavf compare`: exit 0 when the comparison ran (whatever the rates), 2 on bad input.
 pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
     if args.controllers.is_empty() {
@@ -286,6 +317,7 @@ pub fn compare(args: &CompareArgs) -> Result<i32, CliError> {
             "3d" => CampaignSpec::default_for(3),
             path => load_spec(Path::new(path)).map_err(bad)?,
         };
+        check_dimension(&entries, spec.dimension)?;
         let seeds = match &args.shard {
             Some(_) => shard.seeds(args.seed, args.count).map_err(bad)?,
             None => seed_range(args.seed, args.count).map_err(bad)?,

@@ -24,7 +24,7 @@ use crate::world::WorldFile;
 pub struct TuneArgs {
     /// A campaign spec (JSON file), or `2d` / `3d` for the built-in default specs.
     pub spec: String,
-    /// The controller kind to tune: nominal, modulation, cbf or apf.
+    /// The controller kind to tune: nominal, modulation, cbf, apf or orca.
     #[arg(long, value_parser = parse_controller)]
     pub controller: ControllerKind,
     /// Trials, the defaults included (≥ 1).
@@ -106,6 +106,12 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<i32, CliError> {
     };
     check(&setup).map_err(bad)?;
     setup.spec.check("campaign spec").map_err(bad)?;
+    if !setup.kind.supports(setup.spec.dimension) {
+        return Err(bad(format!(
+            "--controller {}: runs in 2D worlds only, and the spec is {}D",
+            setup.kind, setup.spec.dimension
+        )));
+    }
     let seeds = seed_range(args.first_seed, args.count).map_err(bad)?;
     // Every world is generated before any is run.
     let worlds: Vec<(u64, WorldFile)> = seeds

@@ -169,6 +169,10 @@ pub struct CbfParams {
     /// The sharpness `κ > 0` of the smooth minimum that composes every barrier into one
     /// (module docs, "Composition"); `None`: one constraint per barrier.
     pub compose: Option<f64>,
+    /// The distance `δ ≥ 0`, m, beyond which an obstacle enters as the distance barrier of
+    /// its bounding disc ([`disc_barrier`]) instead of its ellipse's (module docs, "Distance
+    /// barrier"); `None`: every obstacle as its ellipse.
+    pub disc_beyond: Option<f64>,
 }
 
 impl Default for CbfParams {
@@ -181,6 +185,7 @@ impl Default for CbfParams {
             horizon: Some(DEFAULT_HORIZON),
             slack_penalty: None,
             compose: None,
+            disc_beyond: None,
         }
     }
 }
@@ -198,6 +203,9 @@ impl CbfParams {
         }
         if let Some(k) = self.compose {
             require("compose", k, k > 0.0, "a number > 0 or null")?;
+        }
+        if let Some(d) = self.disc_beyond {
+            require("disc_beyond", d, d >= 0.0, "a number >= 0 or null")?;
         }
         Ok(())
     }
@@ -307,6 +315,41 @@ pub fn barrier<const D: usize>(
         h,
         h_dot,
     }
+}
+
+/// The second-order distance barrier of the disc (ball) that bounds `obstacle`, for an agent
+/// of radius `radius` at `(t, P, V)` with rate `α` (module docs, "Distance barrier"):
+/// `h = ‖ρ‖ − R`, `R = s_max + r`, `ρ = P − c`, `n = ρ/‖ρ‖`; `ḣ = n·ρ̇ − Ṙ`;
+/// `ḧ = n·u + (‖ρ̇‖² − (n·ρ̇)²)/‖ρ‖` with the obstacle's acceleration and `R̈` taken as zero
+/// (as for the ellipse), so `A = n`, `b = (‖ρ̇‖² − (n·ρ̇)²)/‖ρ‖`. It does not depend on the
+/// obstacle's rotation. `None` at the disc's center (no normal).
+pub fn disc_barrier<const D: usize>(
+    obstacle: &Obstacle<D>,
+    radius: f64,
+    alpha: f64,
+    t: f64,
+    position: &SVector<f64, D>,
+    velocity: &SVector<f64, D>,
+) -> Option<BarrierConstraint<D>> {
+    let st = obstacle.at(t);
+    let (i, s_max) = st.semi_axes.argmax();
+    let rho = position - st.center;
+    let d = rho.norm();
+    if !(d > 0.0) {
+        return None;
+    }
+    let n = rho / d;
+    let rho_dot = velocity - st.velocity;
+    let n_dot_rho = n.dot(&rho_dot);
+    let h = d - (s_max + radius);
+    let h_dot = n_dot_rho - st.semi_axes_rate[i];
+    let b = (rho_dot.norm_squared() - n_dot_rho * n_dot_rho) / d;
+    Some(BarrierConstraint {
+        a: n,
+        beta: -b - 2.0 * alpha * h_dot - alpha * alpha * h,
+        h,
+        h_dot,
+    })
 }
 
 /// The second-order barrier of a wall face for an agent of radius `radius` at `(P, V)` with
@@ -431,6 +474,8 @@ pub struct Filtered<const D: usize> {
     pub constraints: usize,
     /// The obstacles left out, beyond the horizon.
     pub beyond: usize,
+    /// The obstacles in the program as their bounding disc's distance barrier.
+    pub discs: usize,
     /// When the program was infeasible and was relaxed: the largest slack `δ_k`, m/s².
     pub slack: Option<f64>,
     /// Whether the program was infeasible and the braking backup gave the input.
@@ -673,6 +718,7 @@ impl<const D: usize> Cbf<D> {
         self.constraints.clear();
         let mut h_min = f64::INFINITY;
         let mut beyond = 0;
+        let mut discs = 0;
         for (o, d_k) in self.obstacles.iter().zip(&self.influence) {
             if let Some(horizon) = self.params.horizon {
                 let st = o.at(t);
@@ -685,7 +731,20 @@ impl<const D: usize> Cbf<D> {
                     continue;
                 }
             }
-            let c = barrier(o, self.radius, self.params.alpha, t, position, velocity);
+            let disc = self.params.disc_beyond.and_then(|delta| {
+                let st = o.at(t);
+                let clearance = st.project(position).signed_distance - self.radius;
+                // Outside the bounding disc by more than δ (the disc's clearance is at most
+                // the ellipse's).
+                let c = disc_barrier(o, self.radius, self.params.alpha, t, position, velocity)?;
+                (clearance > delta && c.h > delta).then_some(c)
+            });
+            if disc.is_some() {
+                discs += 1;
+            }
+            let c = disc.unwrap_or_else(|| {
+                barrier(o, self.radius, self.params.alpha, t, position, velocity)
+            });
             if !(c.beta.is_finite() && finite(&c.a) && c.h.is_finite()) {
                 return Err(CbfError::NonFinite { what: "barrier", t });
             }
@@ -728,6 +787,7 @@ impl<const D: usize> Cbf<D> {
             h_min,
             constraints,
             beyond,
+            discs,
             slack: None,
             backup: false,
         };
@@ -790,6 +850,7 @@ impl<const D: usize> Controller<D> for Cbf<D> {
         }
         diagnostics.push("constraints", f.constraints as f64);
         diagnostics.push("beyond", f.beyond as f64);
+        diagnostics.push("discs", f.discs as f64);
         diagnostics.push(
             "relaxed",
             if f.slack.is_some() || f.backup {
@@ -799,6 +860,7 @@ impl<const D: usize> Controller<D> for Cbf<D> {
             },
         );
         diagnostics.push("slack", f.slack.unwrap_or(0.0));
+        diagnostics.push("backup", if f.backup { 1.0 } else { 0.0 });
         Ok(ControlOutput {
             u: f.u,
             saturated: f.saturated,

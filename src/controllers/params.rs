@@ -173,6 +173,11 @@ impl ControllerKind {
         Self::ALL.into_iter().find(|k| k.name() == name)
     }
 
+    /// Whether the kind runs in worlds of `dimension` (ORCA, through `dodgy_2d`, in 2D only).
+    pub fn supports(self, dimension: usize) -> bool {
+        !matches!(self, Self::Orca) || dimension == 2
+    }
+
     /// The registered names, comma-separated.
     pub fn names() -> String {
         Self::ALL.map(|k| k.name()).join(", ")
