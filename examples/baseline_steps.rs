@@ -1,12 +1,17 @@
 //! Runs a campaign spec's worlds with one controller (its defaults) and tallies, over every
 //! step, what the controller did: the steps run, the numerical failures (e.g. an infeasible CBF
 //! program) and for the CBF the steps with the QP solved and with obstacles beyond its horizon;
-//! and the largest distance of the agent from the domain's center.
+//! and the largest distance of the agent from the domain's center; then the fraction of
+//! evaluations not relaxed (feasible QP, no backup) and the worlds passed and collided, with
+//! 95 % Wilson intervals.
 //!
 //! `cargo run --release --example baseline_steps -- SPEC CONTROLLER COUNT [SEED]`, where
 //! CONTROLLER is a name or a `controller` section (`'{"kind": "cbf", "alpha": 4}'`).
+use cavf::campaign::results::FailureKind;
+use cavf::campaign::summary::wilson_interval;
 use cavf::campaign::{generate, load_spec};
 use cavf::controllers::{ControllerKind, ControllerParams};
+use cavf::output::Verdict;
 use cavf::run::{AnyOutcome, BackendKind, RunOptions, run};
 use rayon::prelude::*;
 
@@ -19,6 +24,9 @@ struct Tally {
     beyond_steps: u64,
     relaxed_steps: u64,
     non_finite_worlds: u64,
+    passed_worlds: u64,
+    collision_worlds: u64,
+    evaluations: u64,
     max_distance: f64,
 }
 
@@ -51,6 +59,10 @@ fn main() {
                 ..Tally::default()
             };
             t.steps = o.samples.len().saturating_sub(1) as u64;
+            t.evaluations = o.diagnostics.len() as u64;
+            t.passed_worlds = u64::from(o.report.verdict == Verdict::Pass);
+            t.collision_worlds =
+                u64::from(FailureKind::classify(&o.report).contains(&FailureKind::Collision));
             if o.report.numerical_failure.is_some() {
                 t.failed_worlds = 1;
                 if std::env::var("VERBOSE").is_ok() {
@@ -89,6 +101,9 @@ fn main() {
         total.beyond_steps += t.beyond_steps;
         total.relaxed_steps += t.relaxed_steps;
         total.non_finite_worlds += t.non_finite_worlds;
+        total.passed_worlds += t.passed_worlds;
+        total.collision_worlds += t.collision_worlds;
+        total.evaluations += t.evaluations;
         total.max_distance = total.max_distance.max(t.max_distance);
     }
     println!(
@@ -103,5 +118,25 @@ fn main() {
         total.beyond_steps,
         total.non_finite_worlds,
         total.max_distance
+    );
+    let feasible = total.evaluations - total.relaxed_steps;
+    let (lo, hi) = wilson_interval(feasible, total.evaluations);
+    let (plo, phi) = wilson_interval(total.passed_worlds, total.worlds);
+    let (clo, chi) = wilson_interval(total.collision_worlds, total.worlds);
+    println!(
+        "  not relaxed on {feasible} of {} evaluations: {:.2} % [{:.2}, {:.2}]; pass {} worlds \
+         {:.1} % [{:.1}, {:.1}]; collision {} worlds {:.1} % [{:.1}, {:.1}]",
+        total.evaluations,
+        100.0 * feasible as f64 / total.evaluations.max(1) as f64,
+        100.0 * lo,
+        100.0 * hi,
+        total.passed_worlds,
+        100.0 * total.passed_worlds as f64 / total.worlds.max(1) as f64,
+        100.0 * plo,
+        100.0 * phi,
+        total.collision_worlds,
+        100.0 * total.collision_worlds as f64 / total.worlds.max(1) as f64,
+        100.0 * clo,
+        100.0 * chi
     );
 }

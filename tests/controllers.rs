@@ -1,6 +1,6 @@
 //! The baselines under the same loop and oracle as the CAVF: each reaches the goal without
 //! obstacles and avoids one static ellipse/ellipsoid (2D and 3D), the obstacle-blind nominal law
-//! collides where the obstacle blocks the straight line, the CBF's barrier derivatives match
+//! collides where the obstacle blocks the straight line, the CBF's barrier derivatives (ellipse and bounding disc) match
 //! finite differences for moving, rotating, growing obstacles, the `controller` section parses
 //! and is validated with JSON paths, a custom controller gets the full outputs through
 //! `run_with`, and `cavf compare` is deterministic.
@@ -8,7 +8,7 @@
 use std::process::Command;
 
 use cavf::controllers::ControllerKind;
-use cavf::controllers::cbf::barrier;
+use cavf::controllers::cbf::{barrier, disc_barrier};
 use cavf::geometry::Obstacle;
 use cavf::geometry::orientation::{rotation_2d, rotation_3d, skew_2d, skew_3d};
 use cavf::output::Verdict;
@@ -140,18 +140,25 @@ fn the_controller_section_selects_the_controller_and_is_validated() {
 }
 
 /// Central differences of `h` along the motion: `ḣ` and `ḧ` match the barrier's closed forms.
+/// With `disc`, the distance barrier of the bounding disc ([`disc_barrier`]), else the
+/// ellipse's.
 fn check_barrier<const D: usize>(
     o: &Obstacle<D>,
     t: f64,
     p: SVector<D>,
     v: SVector<D>,
     u: SVector<D>,
+    disc: bool,
 ) -> Result<(), TestCaseError> {
     let h_at = |s: f64| {
         // The agent under constant u: P(t + s) = P + V s + u s²/2.
         let q = p + v * s + u * (0.5 * s * s);
         let w = v + u * s;
-        barrier(o, 0.0, 1.0, t + s, &q, &w)
+        if disc {
+            disc_barrier(o, 0.0, 1.0, t + s, &q, &w).expect("off the center")
+        } else {
+            barrier(o, 0.0, 1.0, t + s, &q, &w)
+        }
     };
     let c = h_at(0.0);
     let eps = 1e-4;
@@ -193,7 +200,7 @@ proptest! {
     ) {
         let o = Obstacle::new(Vector2::from(c), Vector2::from(vel), rotation_2d(theta), skew_2d(omega),
             Vector2::from(s), Vector2::from(sr), 2.0).unwrap();
-        check_barrier(&o, t, Vector2::from(p), Vector2::from(v), Vector2::from(u))?;
+        check_barrier(&o, t, Vector2::from(p), Vector2::from(v), Vector2::from(u), false)?;
     }
 
     #[test]
@@ -206,7 +213,37 @@ proptest! {
     ) {
         let o = Obstacle::new(Vector3::from(c), Vector3::from(vel), rotation_3d(rpy),
             skew_3d(Vector3::from(omega)), Vector3::from(s), Vector3::from(sr), 2.0).unwrap();
-        check_barrier(&o, t, Vector3::from(p), Vector3::from(v), Vector3::from(u))?;
+        check_barrier(&o, t, Vector3::from(p), Vector3::from(v), Vector3::from(u), false)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The bounding disc's distance barrier: its derivatives include the obstacle's motion and
+    /// growth, and do not depend on its rotation. Agents within 0.1 m of the center, where the
+    /// normal turns fast, and near-equal semi-axes (the largest one switches) are left out.
+    #[test]
+    fn cbf_disc_barrier_derivatives_match_finite_differences_2d(
+        c in prop::array::uniform2(-1.0..1.0f64), vel in prop::array::uniform2(-1.0..1.0f64),
+        theta in -3.0..3.0f64, omega in -2.0..2.0f64,
+        s in prop::array::uniform2(0.2..1.0f64), sr in prop::array::uniform2(-0.05..0.2f64),
+        p in prop::array::uniform2(-3.0..3.0f64), v in prop::array::uniform2(-2.0..2.0f64),
+        u in prop::array::uniform2(-2.0..2.0f64), t in 0.0..1.0f64,
+    ) {
+        let o = Obstacle::new(Vector2::from(c), Vector2::from(vel), rotation_2d(theta), skew_2d(omega),
+            Vector2::from(s), Vector2::from(sr), 2.0).unwrap();
+        let st = o.at(t);
+        prop_assume!((st.semi_axes[0] - st.semi_axes[1]).abs() > 0.01);
+        prop_assume!((Vector2::from(p) - st.center).norm() > 0.1);
+        check_barrier(&o, t, Vector2::from(p), Vector2::from(v), Vector2::from(u), true)?;
+        let turning = Obstacle::new(Vector2::from(c), Vector2::from(vel), rotation_2d(theta),
+            skew_2d(omega + 100.0), Vector2::from(s), Vector2::from(sr), 2.0).unwrap();
+        let (a, b) = (
+            disc_barrier(&o, 0.0, 1.0, t, &Vector2::from(p), &Vector2::from(v)).unwrap(),
+            disc_barrier(&turning, 0.0, 1.0, t, &Vector2::from(p), &Vector2::from(v)).unwrap(),
+        );
+        prop_assert!((a.beta - b.beta).abs() <= 1e-9 * (1.0 + a.beta.abs()) && a.a == b.a);
     }
 }
 

@@ -56,7 +56,8 @@
 //! demands and diverged in crowds, hence not the default. Either way the step is reported in
 //! the diagnostic `relaxed` (1), with the largest slack in `slack` (m/s², 0 for the backup).
 //!
-//! Why the exact program is infeasible in crowds (measured on the crowd family's tuning seeds
+//! Why the exact program was infeasible in crowds with every obstacle as its ellipse
+//! (`disc_beyond: null`, `α = 2`; measured on the crowd family's tuning seeds
 //! 100000–100199, `examples/baseline_steps`; docs/controllers.md): without an input bound a
 //! single affine constraint is always feasible, so every infeasible step is a conflict of
 //! several. By Helly's theorem in the plane, a minimal infeasible subset has at most 3
@@ -70,6 +71,18 @@
 //! metres away. Larger `α` (the constraints bind later) lowers the infeasible fraction but
 //! not below 1 %: 15.4 % of steps at `α = 2`, 3.8 % at `α = 16` (horizon 0.5).
 //!
+//! Distance barrier (`disc_beyond: δ`, default 0): an obstacle whose clearance exceeds `δ`
+//! and whose bounding disc (radius `s_max + r`) the agent is more than `δ` outside enters as
+//! that disc's distance barrier `h = ‖P − c‖ − s_max − r` ([`disc_barrier`]), the
+//! circular-obstacle barrier of the multi-robot certificates (Wang, Ames & Egerstedt 2017)
+//! as a high-order CBF (Xiao & Belta 2019). Its level sets do not rotate with the obstacle and
+//! its rates grow with the relative speed, not with the squared distance; inside the disc the
+//! ellipse's barrier takes over (a larger safe set, so the switch never makes a safe state
+//! unsafe). Chosen on the crowd family's tuning seeds 100000–100099 (`examples/baseline_steps`;
+//! evaluations not relaxed, worlds passed): ellipses `α = 2` 86.2 %, 46/100; discs `α = 2`
+//! 98.0 %, 58; `α = 3` 98.95 %, 69; `α = 4` 99.44 %, 66; `α = 8` 99.82 %, 68 (one numerical
+//! failure); `δ = 0.3`, `α = 4` 97.5 %. Hence the defaults `δ = 0`, `α = 4`.
+//!
 //! Composition (`compose: κ`, Molnar & Ames 2023, "Composing control barrier functions for
 //! complex safety specifications", IEEE L-CSS 7; Breeden & Panagou 2023, "Compositions of
 //! multiple control barrier functions under input constraints", ACC): every barrier (walls
@@ -79,7 +92,8 @@
 //! to 223 m in 40 crowd worlds, so it is not the default.
 //!
 //! Defaults: the nominal law's `kp = 4 s⁻²`, `kv = 4 s⁻¹` ([`super::nominal`]), and
-//! `α = 2 s⁻¹` (both roots of `λ² + 2αλ + α²` at `−ωn`, the nominal law's own bandwidth).
+//! `α = 4 s⁻¹` (both roots of `λ² + 2αλ + α²` at `−2ωn`, twice the nominal law's bandwidth;
+//! chosen on the crowd family's tuning seeds, "Distance barrier" above).
 //!
 //! Inflating the semi-axes by the radius approximates the Minkowski sum of the ellipse and the
 //! agent's ball (exact for a point agent; the oracle judges the run either way).
@@ -104,6 +118,9 @@ pub const TIME_HORIZON: f64 = 1.0;
 
 /// The default horizon, in influence distances (module docs).
 pub const DEFAULT_HORIZON: f64 = 1.0;
+
+/// The default rate `α` of both class-K functions, s⁻¹ (module docs, "Distance barrier").
+pub const DEFAULT_ALPHA: f64 = 4.0;
 
 /// The smooth minimum of `constraints` with sharpness `kappa` as one second-order barrier
 /// (module docs, "Composition"): `h_c = −(1/κ) ln Σ_k e^{−κ h_k} ≤ min_k h_k`, weights
@@ -171,7 +188,8 @@ pub struct CbfParams {
     pub compose: Option<f64>,
     /// The distance `δ ≥ 0`, m, beyond which an obstacle enters as the distance barrier of
     /// its bounding disc ([`disc_barrier`]) instead of its ellipse's (module docs, "Distance
-    /// barrier"); `None`: every obstacle as its ellipse.
+    /// barrier"); default 0 (the disc wherever the agent is outside it); `None`: every
+    /// obstacle as its ellipse.
     pub disc_beyond: Option<f64>,
 }
 
@@ -181,11 +199,11 @@ impl Default for CbfParams {
         Self {
             kp: n.kp,
             kv: n.kv,
-            alpha: 2.0,
+            alpha: DEFAULT_ALPHA,
             horizon: Some(DEFAULT_HORIZON),
             slack_penalty: None,
             compose: None,
-            disc_beyond: None,
+            disc_beyond: Some(0.0),
         }
     }
 }
