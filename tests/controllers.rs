@@ -291,7 +291,7 @@ fn run_with_a_baseline_writes_its_diagnostics_and_keeps_the_trajectory_header() 
     assert!(t.starts_with("t,px,py,vx,vy,ux,uy,clearance\n"));
     let d = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
     assert!(
-        d.starts_with("t,active,qp,h_min,constraints,beyond,relaxed,slack\n"),
+        d.starts_with("t,active,qp,h_min,constraints,beyond,discs,relaxed,slack,backup\n"),
         "{}",
         &d[..60]
     );
