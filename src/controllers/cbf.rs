@@ -725,6 +725,28 @@ impl<const D: usize> Cbf<D> {
         Ok(u)
     }
 
+    /// The barrier of obstacle `o`: its bounding disc's when the agent is more than
+    /// `disc_beyond` outside both the ellipse and the disc (the disc's clearance is at most the
+    /// ellipse's), else the ellipse's; and whether it is the disc's (module docs).
+    fn obstacle_barrier(
+        &self,
+        o: &Obstacle<D>,
+        t: f64,
+        position: &SVector<f64, D>,
+        velocity: &SVector<f64, D>,
+    ) -> (BarrierConstraint<D>, bool) {
+        let (r, alpha) = (self.radius, self.params.alpha);
+        let disc = self.params.disc_beyond.and_then(|delta| {
+            let clearance = o.at(t).project(position).signed_distance - r;
+            let c = disc_barrier(o, r, alpha, t, position, velocity)?;
+            (clearance > delta && c.h > delta).then_some(c)
+        });
+        match disc {
+            Some(c) => (c, true),
+            None => (barrier(o, r, alpha, t, position, velocity), false),
+        }
+    }
+
     /// The filtered input at `(t, P, V)` with what the filter did ([`Filtered`]).
     pub fn filter(
         &mut self,
@@ -749,20 +771,8 @@ impl<const D: usize> Cbf<D> {
                     continue;
                 }
             }
-            let disc = self.params.disc_beyond.and_then(|delta| {
-                let st = o.at(t);
-                let clearance = st.project(position).signed_distance - self.radius;
-                // Outside the bounding disc by more than δ (the disc's clearance is at most
-                // the ellipse's).
-                let c = disc_barrier(o, self.radius, self.params.alpha, t, position, velocity)?;
-                (clearance > delta && c.h > delta).then_some(c)
-            });
-            if disc.is_some() {
-                discs += 1;
-            }
-            let c = disc.unwrap_or_else(|| {
-                barrier(o, self.radius, self.params.alpha, t, position, velocity)
-            });
+            let (c, disc) = self.obstacle_barrier(o, t, position, velocity);
+            discs += usize::from(disc);
             if !(c.beta.is_finite() && finite(&c.a) && c.h.is_finite()) {
                 return Err(CbfError::NonFinite { what: "barrier", t });
             }
