@@ -56,7 +56,8 @@
 //! demands and diverged in crowds, hence not the default. Either way the step is reported in
 //! the diagnostic `relaxed` (1), with the largest slack in `slack` (m/s², 0 for the backup).
 //!
-//! Why the exact program is infeasible in crowds (measured on the crowd family's tuning seeds
+//! Why the exact program was infeasible in crowds with every obstacle as its ellipse
+//! (`disc_beyond: null`, `α = 2`; measured on the crowd family's tuning seeds
 //! 100000–100199, `examples/baseline_steps`; docs/controllers.md): without an input bound a
 //! single affine constraint is always feasible, so every infeasible step is a conflict of
 //! several. By Helly's theorem in the plane, a minimal infeasible subset has at most 3
@@ -70,6 +71,18 @@
 //! metres away. Larger `α` (the constraints bind later) lowers the infeasible fraction but
 //! not below 1 %: 15.4 % of steps at `α = 2`, 3.8 % at `α = 16` (horizon 0.5).
 //!
+//! Distance barrier (`disc_beyond: δ`, default 0): an obstacle whose clearance exceeds `δ`
+//! and whose bounding disc (radius `s_max + r`) the agent is more than `δ` outside enters as
+//! that disc's distance barrier `h = ‖P − c‖ − s_max − r` ([`disc_barrier`]), the
+//! circular-obstacle barrier of the multi-robot certificates (Wang, Ames & Egerstedt 2017)
+//! as a high-order CBF (Xiao & Belta 2019). Its level sets do not rotate with the obstacle and
+//! its rates grow with the relative speed, not with the squared distance; inside the disc the
+//! ellipse's barrier takes over (a larger safe set, so the switch never makes a safe state
+//! unsafe). Chosen on the crowd family's tuning seeds 100000–100099 (`examples/baseline_steps`;
+//! evaluations not relaxed, worlds passed): ellipses `α = 2` 86.2 %, 46/100; discs `α = 2`
+//! 98.0 %, 58; `α = 3` 98.95 %, 69; `α = 4` 99.44 %, 66; `α = 8` 99.82 %, 68 (one numerical
+//! failure); `δ = 0.3`, `α = 4` 97.5 %. Hence the defaults `δ = 0`, `α = 4`.
+//!
 //! Composition (`compose: κ`, Molnar & Ames 2023, "Composing control barrier functions for
 //! complex safety specifications", IEEE L-CSS 7; Breeden & Panagou 2023, "Compositions of
 //! multiple control barrier functions under input constraints", ACC): every barrier (walls
@@ -79,7 +92,8 @@
 //! to 223 m in 40 crowd worlds, so it is not the default.
 //!
 //! Defaults: the nominal law's `kp = 4 s⁻²`, `kv = 4 s⁻¹` ([`super::nominal`]), and
-//! `α = 2 s⁻¹` (both roots of `λ² + 2αλ + α²` at `−ωn`, the nominal law's own bandwidth).
+//! `α = 4 s⁻¹` (both roots of `λ² + 2αλ + α²` at `−2ωn`, twice the nominal law's bandwidth;
+//! chosen on the crowd family's tuning seeds, "Distance barrier" above).
 //!
 //! Inflating the semi-axes by the radius approximates the Minkowski sum of the ellipse and the
 //! agent's ball (exact for a point agent; the oracle judges the run either way).
@@ -104,6 +118,9 @@ pub const TIME_HORIZON: f64 = 1.0;
 
 /// The default horizon, in influence distances (module docs).
 pub const DEFAULT_HORIZON: f64 = 1.0;
+
+/// The default rate `α` of both class-K functions, s⁻¹ (module docs, "Distance barrier").
+pub const DEFAULT_ALPHA: f64 = 4.0;
 
 /// The smooth minimum of `constraints` with sharpness `kappa` as one second-order barrier
 /// (module docs, "Composition"): `h_c = −(1/κ) ln Σ_k e^{−κ h_k} ≤ min_k h_k`, weights
@@ -169,6 +186,11 @@ pub struct CbfParams {
     /// The sharpness `κ > 0` of the smooth minimum that composes every barrier into one
     /// (module docs, "Composition"); `None`: one constraint per barrier.
     pub compose: Option<f64>,
+    /// The distance `δ ≥ 0`, m, beyond which an obstacle enters as the distance barrier of
+    /// its bounding disc ([`disc_barrier`]) instead of its ellipse's (module docs, "Distance
+    /// barrier"); default 0 (the disc wherever the agent is outside it); `None`: every
+    /// obstacle as its ellipse.
+    pub disc_beyond: Option<f64>,
 }
 
 impl Default for CbfParams {
@@ -177,10 +199,11 @@ impl Default for CbfParams {
         Self {
             kp: n.kp,
             kv: n.kv,
-            alpha: 2.0,
+            alpha: DEFAULT_ALPHA,
             horizon: Some(DEFAULT_HORIZON),
             slack_penalty: None,
             compose: None,
+            disc_beyond: Some(0.0),
         }
     }
 }
@@ -198,6 +221,9 @@ impl CbfParams {
         }
         if let Some(k) = self.compose {
             require("compose", k, k > 0.0, "a number > 0 or null")?;
+        }
+        if let Some(d) = self.disc_beyond {
+            require("disc_beyond", d, d >= 0.0, "a number >= 0 or null")?;
         }
         Ok(())
     }
@@ -307,6 +333,41 @@ pub fn barrier<const D: usize>(
         h,
         h_dot,
     }
+}
+
+/// The second-order distance barrier of the disc (ball) that bounds `obstacle`, for an agent
+/// of radius `radius` at `(t, P, V)` with rate `α` (module docs, "Distance barrier"):
+/// `h = ‖ρ‖ − R`, `R = s_max + r`, `ρ = P − c`, `n = ρ/‖ρ‖`; `ḣ = n·ρ̇ − Ṙ`;
+/// `ḧ = n·u + (‖ρ̇‖² − (n·ρ̇)²)/‖ρ‖` with the obstacle's acceleration and `R̈` taken as zero
+/// (as for the ellipse), so `A = n`, `b = (‖ρ̇‖² − (n·ρ̇)²)/‖ρ‖`. It does not depend on the
+/// obstacle's rotation. `None` at the disc's center (no normal).
+pub fn disc_barrier<const D: usize>(
+    obstacle: &Obstacle<D>,
+    radius: f64,
+    alpha: f64,
+    t: f64,
+    position: &SVector<f64, D>,
+    velocity: &SVector<f64, D>,
+) -> Option<BarrierConstraint<D>> {
+    let st = obstacle.at(t);
+    let (i, s_max) = st.semi_axes.argmax();
+    let rho = position - st.center;
+    let d = rho.norm();
+    if !(d > 0.0) {
+        return None;
+    }
+    let n = rho / d;
+    let rho_dot = velocity - st.velocity;
+    let n_dot_rho = n.dot(&rho_dot);
+    let h = d - (s_max + radius);
+    let h_dot = n_dot_rho - st.semi_axes_rate[i];
+    let b = (rho_dot.norm_squared() - n_dot_rho * n_dot_rho) / d;
+    Some(BarrierConstraint {
+        a: n,
+        beta: -b - 2.0 * alpha * h_dot - alpha * alpha * h,
+        h,
+        h_dot,
+    })
 }
 
 /// The second-order barrier of a wall face for an agent of radius `radius` at `(P, V)` with
@@ -431,6 +492,8 @@ pub struct Filtered<const D: usize> {
     pub constraints: usize,
     /// The obstacles left out, beyond the horizon.
     pub beyond: usize,
+    /// The obstacles in the program as their bounding disc's distance barrier.
+    pub discs: usize,
     /// When the program was infeasible and was relaxed: the largest slack `δ_k`, m/s².
     pub slack: Option<f64>,
     /// Whether the program was infeasible and the braking backup gave the input.
@@ -662,6 +725,28 @@ impl<const D: usize> Cbf<D> {
         Ok(u)
     }
 
+    /// The barrier of obstacle `o`: its bounding disc's when the agent is more than
+    /// `disc_beyond` outside both the ellipse and the disc (the disc's clearance is at most the
+    /// ellipse's), else the ellipse's; and whether it is the disc's (module docs).
+    fn obstacle_barrier(
+        &self,
+        o: &Obstacle<D>,
+        t: f64,
+        position: &SVector<f64, D>,
+        velocity: &SVector<f64, D>,
+    ) -> (BarrierConstraint<D>, bool) {
+        let (r, alpha) = (self.radius, self.params.alpha);
+        let disc = self.params.disc_beyond.and_then(|delta| {
+            let clearance = o.at(t).project(position).signed_distance - r;
+            let c = disc_barrier(o, r, alpha, t, position, velocity)?;
+            (clearance > delta && c.h > delta).then_some(c)
+        });
+        match disc {
+            Some(c) => (c, true),
+            None => (barrier(o, r, alpha, t, position, velocity), false),
+        }
+    }
+
     /// The filtered input at `(t, P, V)` with what the filter did ([`Filtered`]).
     pub fn filter(
         &mut self,
@@ -673,6 +758,7 @@ impl<const D: usize> Cbf<D> {
         self.constraints.clear();
         let mut h_min = f64::INFINITY;
         let mut beyond = 0;
+        let mut discs = 0;
         for (o, d_k) in self.obstacles.iter().zip(&self.influence) {
             if let Some(horizon) = self.params.horizon {
                 let st = o.at(t);
@@ -685,7 +771,8 @@ impl<const D: usize> Cbf<D> {
                     continue;
                 }
             }
-            let c = barrier(o, self.radius, self.params.alpha, t, position, velocity);
+            let (c, disc) = self.obstacle_barrier(o, t, position, velocity);
+            discs += usize::from(disc);
             if !(c.beta.is_finite() && finite(&c.a) && c.h.is_finite()) {
                 return Err(CbfError::NonFinite { what: "barrier", t });
             }
@@ -728,6 +815,7 @@ impl<const D: usize> Cbf<D> {
             h_min,
             constraints,
             beyond,
+            discs,
             slack: None,
             backup: false,
         };
@@ -790,6 +878,7 @@ impl<const D: usize> Controller<D> for Cbf<D> {
         }
         diagnostics.push("constraints", f.constraints as f64);
         diagnostics.push("beyond", f.beyond as f64);
+        diagnostics.push("discs", f.discs as f64);
         diagnostics.push(
             "relaxed",
             if f.slack.is_some() || f.backup {
@@ -799,6 +888,7 @@ impl<const D: usize> Controller<D> for Cbf<D> {
             },
         );
         diagnostics.push("slack", f.slack.unwrap_or(0.0));
+        diagnostics.push("backup", if f.backup { 1.0 } else { 0.0 });
         Ok(ControlOutput {
             u: f.u,
             saturated: f.saturated,
