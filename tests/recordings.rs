@@ -364,8 +364,8 @@ fn a_scene_world_reproduces_the_recorded_positions_at_the_recorded_frames() {
             args.extend_from_slice(extra);
             cavf(&args)
         };
-        // Pedestrian 9 enters mid-window: refused by default, and nothing is written.
-        let out = scene(&[]);
+        // Pedestrian 9 enters mid-window: refused with --partial refuse, and nothing is written.
+        let out = scene(&["--partial", "refuse"]);
         assert_eq!(out.status.code(), Some(2), "{format}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
@@ -438,5 +438,57 @@ fn a_scene_world_reproduces_the_recorded_positions_at_the_recorded_frames() {
         );
         let at = ped9.iter().find(|r| (r.0 - 1.6).abs() < 1e-9).unwrap();
         assert!((at.3 - (3.0 - 1.1 * 0.8)).abs() < 1e-9, "{at:?}");
+        // By default pedestrian 9 is absent before it enters (recording time 1.6 s, world time
+        // 0.8 s): no row of obstacles.csv before then, and a row at its recorded position at
+        // every recorded frame from then on.
+        let out = scene(&[]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&world).unwrap()).unwrap();
+        let motions: Vec<&serde_json::Value> = file["obstacles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| &o["motion"])
+            .collect();
+        assert_eq!(motions.len(), 4);
+        assert_eq!(motions[3]["presence"], "keyframes", "{format}");
+        assert!(motions[..3].iter().all(|m| m.get("presence").is_none()));
+        let run = dir.path().join(format!("{format}-absent"));
+        cavf(&["run", w, "--out", run.to_str().unwrap()]);
+        let csv = obstacle_rows(&run.join("obstacles.csv"));
+        let ped9: Vec<_> = csv.iter().filter(|r| r.1 == "ped9").collect();
+        let entry = 24.0 / 15.0 - t0;
+        assert!(
+            ped9.iter().all(|r| r.0 >= entry),
+            "{format}: ped9 before it entered"
+        );
+        let steps = csv.iter().filter(|r| r.1 == "ped1").count();
+        assert!(
+            ped9.len() > steps / 3 && ped9.len() < steps,
+            "{}",
+            ped9.len()
+        );
+        let mut checked = 0;
+        for (frame, _, x, y) in rows.iter().filter(|r| r.1 == 9) {
+            let t = *frame as f64 / 15.0 - t0;
+            if t > t1 - t0 + 1e-9 {
+                continue;
+            }
+            let row = ped9
+                .iter()
+                .find(|r| (r.0 - t).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("{format}: no row of ped9 at t = {t}"));
+            assert!(
+                (row.2 - x).abs() < 1e-9 && (row.3 - y).abs() < 1e-9,
+                "{row:?}"
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 5, "{format}");
     }
 }

@@ -38,7 +38,7 @@ pub enum TrackCommand {
     /// Make a world of a recorded scene: every pedestrian recorded in a time window is a
     /// `track` obstacle `ped<ID>`, and the agent crosses from --start to --goal.
     #[command(
-        after_help = "Writes WORLD.json and its track files WORLD.tracks/ped<ID>.csv (docs/recordings.md, \"Scenes\"). The recording's time is frame/fps; the world's time is t = frame/fps - T0. A pedestrian recorded in only part of the window cannot be absent in a world: --partial refuse (the default) refuses the window, hold keeps it standing at its first/last recorded pose, drop leaves it out.\n\nExample (ETH seq_eth):\n  cavf track scene obsmat.txt --format eth-obsmat --fps 15 --window 100,120 --start 2,4 --goal 12,4 --semi-axes 0.3,0.2 -o eth-scene.json\n  cavf run eth-scene.json --out eth-run\n\nExit codes: 0 written; 2 bad input (nothing written)."
+        after_help = "Writes WORLD.json and its track files WORLD.tracks/ped<ID>.csv (docs/recordings.md, \"Scenes\"). The recording's time is frame/fps; the world's time is t = frame/fps - T0. A pedestrian recorded in only part of the window is present from its first to its last recorded frame and absent outside (--partial absent, the default: the track's \"presence\": \"keyframes\"); --partial refuse refuses the window, hold keeps it standing at its first/last recorded pose, drop leaves it out.\n\nExample (ETH seq_eth):\n  cavf track scene obsmat.txt --format eth-obsmat --fps 15 --window 100,120 --start 2,4 --goal 12,4 --semi-axes 0.3,0.2 -o eth-scene.json\n  cavf run eth-scene.json --out eth-run\n\nExit codes: 0 written; 2 bad input (nothing written)."
     )]
     Scene(SceneArgs),
 }
@@ -75,8 +75,9 @@ pub struct SceneArgs {
     /// The world's time step, s.
     #[arg(long, default_value_t = 0.01)]
     pub dt: f64,
-    /// Pedestrians recorded in only part of the window: refuse, hold or drop.
-    #[arg(long, default_value = "refuse")]
+    /// Pedestrians recorded in only part of the window: absent (outside their recorded span),
+    /// refuse, hold or drop.
+    #[arg(long, default_value = "absent")]
     pub partial: String,
     /// The world file to write (its track files go to `<stem>.tracks/` beside it).
     #[arg(short, long)]
@@ -200,6 +201,7 @@ fn scene(a: &SceneArgs) -> Result<i32, CliError> {
         scene.tracks.len(),
         scene.partial.len(),
         match partial {
+            Partial::Absent => "absent outside their recorded span",
             Partial::Refuse => "none",
             Partial::Hold => "held",
             Partial::Drop => "dropped",

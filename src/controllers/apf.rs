@@ -246,7 +246,7 @@ impl<const D: usize> Apf<D> {
     ) -> (SVector<f64, D>, usize) {
         let mut f = -(position - self.goal) * self.params.kp - velocity * self.params.kv;
         let mut undefined = 0;
-        for s in &self.sources {
+        for s in self.sources.iter().filter(|s| s.obstacle.present(t)) {
             let st = s.obstacle.at(t);
             let proj = st.project(position);
             let rho_s = proj.signed_distance - self.radius;

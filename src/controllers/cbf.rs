@@ -674,6 +674,9 @@ impl<const D: usize> Cbf<D> {
         let mut h_min = f64::INFINITY;
         let mut beyond = 0;
         for (o, d_k) in self.obstacles.iter().zip(&self.influence) {
+            if !o.present(t) {
+                continue;
+            }
             if let Some(horizon) = self.params.horizon {
                 let st = o.at(t);
                 let proj = st.project(position);

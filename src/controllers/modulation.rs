@@ -226,7 +226,7 @@ impl<const D: usize> Modulation<D> {
         }
         let huber = self.params.variant == ModulationVariant::Huber;
         let mut parts: Vec<Part<D>> = Vec::with_capacity(self.obstacles.len() + 1);
-        parts.extend(self.obstacles.iter().map(|o| {
+        parts.extend(self.obstacles.iter().filter(|o| o.present(t)).map(|o| {
             if huber {
                 self.huber_part(o, t, position)
             } else {

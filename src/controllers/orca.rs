@@ -240,6 +240,7 @@ impl<const D: usize> Orca<D> {
         let neighbours: Vec<Cow<'_, Agent>> = self
             .obstacles
             .iter()
+            .filter(|o| o.present(t))
             .map(|o| {
                 let d = bounding_disc(o, t);
                 let relative = d.center - p;

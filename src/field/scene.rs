@@ -234,6 +234,9 @@ impl<const D: usize> Scene<D> {
             inside: None,
         };
         for (k, obstacle) in self.obstacles.iter().enumerate() {
+            if !obstacle.obstacle.present(t) {
+                continue;
+            }
             let term = obstacle.term_with(
                 t,
                 position,
@@ -268,6 +271,9 @@ impl<const D: usize> Scene<D> {
             inside: None,
         });
         for (k, obstacle) in self.obstacles.iter().enumerate() {
+            if !obstacle.obstacle.present(t) {
+                continue;
+            }
             let state = obstacle.obstacle.at(t);
             for ((position, dest), acc) in positions.iter().zip(&dests).zip(&mut accs) {
                 let term = obstacle.term_at(

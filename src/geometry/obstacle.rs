@@ -127,6 +127,19 @@ impl<const D: usize> Obstacle<D> {
         self.motion.speed_bound(t0, t1)
     }
 
+    /// Whether the obstacle exists at time `t` ([`Motion::presence`]): an absent obstacle is
+    /// ignored by the controllers, the oracle, the certificate and the backends.
+    pub fn present(&self, t: f64) -> bool {
+        self.motion
+            .presence()
+            .is_none_or(|(from, until)| from <= t && t <= until)
+    }
+
+    /// The part of `[t0, t1]` over which the obstacle exists (`None`: absent throughout).
+    pub fn present_within(&self, t0: f64, t1: f64) -> Option<(f64, f64)> {
+        super::motion::presence::present_within(self.motion.presence(), t0, t1)
+    }
+
     /// The state of the obstacle at time `t`: `c(t)`, `Q(t)`, `s(t)` and their rates.
     pub fn at(&self, t: f64) -> ObstacleState<D> {
         self.motion.state(t)

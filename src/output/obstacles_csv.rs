@@ -1,6 +1,8 @@
 //! `obstacles.csv`: every obstacle's and wall's pose and size at every step.
 //!
-//! One row per step and obstacle, in step order then in the run's obstacle order. Header:
+//! One row per step and obstacle present at that step, in step order then in the run's obstacle
+//! order: an obstacle with a presence interval (a recorded pedestrian that enters or leaves,
+//! docs/recordings.md, "Absence") has no row at a step where it is absent. Header:
 //!
 //! - 2D: `t,obstacle,name,cx,cy,angle,sx,sy`
 //! - 3D: `t,obstacle,name,cx,cy,cz,qw,qx,qy,qz,sx,sy,sz`
@@ -64,6 +66,9 @@ pub fn write_obstacles<const D: usize>(
     let mut rows: Vec<Vec<String>> = Vec::with_capacity(times.len() * obstacles.len());
     for &t in times {
         for (k, (name, o)) in obstacles.iter().enumerate() {
+            if !o.present(t) {
+                continue;
+            }
             let state = o.at(t);
             let mut numbers = vec![t];
             numbers.extend(state.center.iter());

@@ -426,6 +426,7 @@ where
     let mut near: Vec<(f64, SVector<f64, D>, ObstacleState<D>)> = session
         .obstacles()
         .iter()
+        .filter(|(_, o)| o.present(t))
         .map(|(_, o)| {
             let state = o.at(t);
             let pr = state.project(&p);

@@ -144,11 +144,15 @@ where
         // can neither be the nearest nor be penetrated deeper, and their bound stands in for
         // their clearance (a lower bound).
         self.bound.clear();
-        self.bound.extend(
-            self.states
-                .iter()
-                .map(|st| (p - st.center).norm() - st.semi_axes.max() - self.radius),
-        );
+        // An absent obstacle (docs/recordings.md, "Absence") is infinitely far.
+        self.bound
+            .extend(self.states.iter().zip(&self.obstacles).map(|(st, (_, o))| {
+                if o.present(t) {
+                    (p - st.center).norm() - st.semi_axes.max() - self.radius
+                } else {
+                    f64::INFINITY
+                }
+            }));
         self.order.clear();
         self.order.extend(0..self.states.len());
         let bound = &self.bound;
@@ -160,7 +164,7 @@ where
         let mut deepest: Option<(usize, f64)> = None;
         for &i in &self.order {
             let st = &self.states[i];
-            if self.bound[i] > min {
+            if self.bound[i] > min || self.bound[i] == f64::INFINITY {
                 self.last[i] = self.bound[i];
                 continue;
             }

@@ -79,9 +79,12 @@ macro_rules! rapier_backend {
                     let st = obstacle.at(0.0);
                     let (shape, pose) = <$shape>::from_state(&st).map_err(|e| (name.clone(), e))?;
                     let body = RigidBodyBuilder::kinematic_position_based().pose(pose);
-                    let collider = ColliderBuilder::new(SharedShape::new(shape)).active_collision_types(
-                        ActiveCollisionTypes::default() | ActiveCollisionTypes::DYNAMIC_KINEMATIC,
-                    );
+                    // An absent obstacle's collider is disabled (docs/recordings.md, "Absence").
+                    let collider = ColliderBuilder::new(SharedShape::new(shape))
+                        .enabled(obstacle.present(0.0))
+                        .active_collision_types(
+                            ActiveCollisionTypes::default() | ActiveCollisionTypes::DYNAMIC_KINEMATIC,
+                        );
                     let (b, c) = world.insert(body, collider);
                     handles.push((obstacle.clone(), b, c));
                 }
@@ -125,6 +128,10 @@ macro_rules! rapier_backend {
                     body.add_force($to_glam(&(u * self.mass)), true);
                 }
                 for (obstacle, body, collider) in &self.obstacles {
+                    let present = obstacle.present(next);
+                    if self.world.colliders[*collider].is_enabled() != present {
+                        self.world.colliders[*collider].set_enabled(present);
+                    }
                     let st = obstacle.at(next);
                     if let Ok(pose) = $pose(&st.center, &st.rotation) {
                         self.world.bodies[*body].set_next_kinematic_position(pose);

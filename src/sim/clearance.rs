@@ -15,6 +15,9 @@ pub fn clearance<const D: usize>(
 ) -> (f64, Option<usize>) {
     let mut best = (f64::INFINITY, None);
     for (i, o) in obstacles.iter().enumerate() {
+        if !o.present(t) {
+            continue;
+        }
         let d = o.at(t).project(position).signed_distance - agent_radius;
         if d < best.0 {
             best = (d, Some(i));

@@ -197,12 +197,13 @@ fn pair_overlap<const D: usize>(
     if balls_apart(a, b, duration) {
         return None;
     }
-    if is_static(a) && is_static(b) {
+    let always = a.motion.presence().is_none() && b.motion.presence().is_none();
+    if is_static(a) && is_static(b) && always {
         return states_overlap(&a.at(0.0), &b.at(0.0)).then_some(0.0);
     }
     (0..=samples)
         .map(|k| duration * k as f64 / samples as f64)
-        .find(|&t| states_overlap(&a.at(t), &b.at(t)))
+        .find(|&t| a.present(t) && b.present(t) && states_overlap(&a.at(t), &b.at(t)))
 }
 
 /// An axis-aligned box that contains the obstacle at every time of `[0, t_end]`.

@@ -404,8 +404,11 @@ pub fn track_rows(points: &[(f64, f64, f64)], fps: f64, semi_axes: [f64; 2]) -> 
 /// What a scene does with a pedestrian recorded in only part of its window.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Partial {
-    /// Refuse the window (the default): a `track` obstacle cannot be absent.
+    /// Keep the pedestrian, present over its recorded span only and absent outside it (the
+    /// default; the track's `"presence": "keyframes"`).
     #[default]
+    Absent,
+    /// Refuse the window.
     Refuse,
     /// Keep the pedestrian: outside its recorded span it stands at its first or last recorded
     /// pose (the track model's hold).
@@ -418,10 +421,11 @@ impl FromStr for Partial {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
+            "absent" => Ok(Self::Absent),
             "refuse" => Ok(Self::Refuse),
             "hold" => Ok(Self::Hold),
             "drop" => Ok(Self::Drop),
-            _ => Err(format!("`{s}`: expected refuse, hold or drop")),
+            _ => Err(format!("`{s}`: expected absent, refuse, hold or drop")),
         }
     }
 }
@@ -501,10 +505,10 @@ fn window_rows(points: &[(f64, f64, f64)], o: &SceneOptions) -> Option<(Vec<Trac
 /// Builds the world of a recorded scene: every pedestrian recorded in the window is a `track`
 /// obstacle `ped<ID>` (file `tracks_dir/ped<ID>.csv`, linear interpolation between frames, so
 /// that at a recorded frame it is exactly at its recorded position), the agent goes from
-/// `start` to `goal`, and the world has no bounds. The track motion cannot make an obstacle
-/// absent (before its first and after its last keyframe it holds them), so a pedestrian
-/// recorded in only part of the window is refused, held or dropped as `options.partial` says
-/// (docs/recordings.md, "Scenes"). The world is validated (the agent and its goal clear of every
+/// `start` to `goal`, and the world has no bounds. A pedestrian recorded in only part of the
+/// window is present over its recorded span only (absent before it enters and after it
+/// leaves), or refused, held or dropped, as `options.partial` says (docs/recordings.md,
+/// "Scenes"). The world is validated (the agent and its goal clear of every
 /// pedestrian at t = 0) before it is returned.
 pub fn build_scene(rec: &Recording, o: &SceneOptions) -> Result<Scene, TrackError> {
     let file = rec.file.as_str();
@@ -540,16 +544,18 @@ pub fn build_scene(rec: &Recording, o: &SceneOptions) -> Result<Scene, TrackErro
             }
         }
         let path = format!("{}/ped{id}.csv", o.tracks_dir);
-        obstacles.push(serde_json::json!({
-            "name": format!("ped{id}"),
-            "motion": { "model": "track", "file": path, "interpolation": "linear" }
-        }));
+        let mut motion =
+            serde_json::json!({ "model": "track", "file": path, "interpolation": "linear" });
+        if part && o.partial == Partial::Absent {
+            motion["presence"] = serde_json::json!("keyframes");
+        }
+        obstacles.push(serde_json::json!({ "name": format!("ped{id}"), "motion": motion }));
         tracks.push((path, rows));
     }
     if o.partial == Partial::Refuse && !partial.is_empty() {
         let list: Vec<String> = partial.iter().take(10).map(|i| i.to_string()).collect();
         return fail(format!(
-            "{} pedestrians (ids {}{}) are recorded in only part of the window [{t0}, {t1}] s; a track obstacle cannot be absent (it would stand at its first or last recorded position): choose a window in which every pedestrian present is present throughout, or pass --partial hold or --partial drop",
+            "{} pedestrians (ids {}{}) are recorded in only part of the window [{t0}, {t1}] s (--partial refuse): choose a window in which every pedestrian present is present throughout, or pass --partial absent, hold or drop",
             partial.len(),
             list.join(", "),
             if partial.len() > 10 { ", ..." } else { "" }

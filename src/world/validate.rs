@@ -487,6 +487,9 @@ fn build<const D: usize, F: Frame<D>>(f: &WorldFile, c: &Checker) -> Result<Worl
         ("goal", "goal", &goal),
     ] {
         for (index, o) in obstacles.iter().enumerate() {
+            if !o.obstacle.present(0.0) {
+                continue;
+            }
             let state = o.obstacle.at(0.0);
             let clearance = state.project(p).signed_distance - agent.radius;
             if state.contains(p) || !(clearance > 0.0) {

@@ -15,6 +15,7 @@
 pub mod constant;
 pub mod hermite;
 pub mod oscillation;
+pub mod presence;
 pub mod waypoints;
 
 use std::any::Any;
@@ -22,6 +23,7 @@ use std::fmt::Debug;
 
 pub use constant::Constant;
 pub use oscillation::{Oscillation, Sinusoid};
+pub use presence::Present;
 pub use waypoints::{Interpolation, Keyframe, KeyframeError, Waypoints};
 
 use super::obstacle::ObstacleState;
@@ -80,6 +82,12 @@ pub trait Motion<const D: usize>: Debug + Send + Sync + Any {
     /// Whether the semi-axes may change over time.
     fn is_deforming(&self) -> bool {
         true
+    }
+
+    /// The closed interval `[from, until]` outside which the obstacle does not exist
+    /// ([`Present`]); `None` (the default): it exists at every time.
+    fn presence(&self) -> Option<(f64, f64)> {
+        None
     }
 
     /// The model as [`Any`], so that code which knows a model (the authors' variant, the

@@ -234,10 +234,20 @@ where
             self.next.push(end);
         }
         for (i, (_, obstacle)) in obstacles.iter().enumerate() {
+            // An obstacle with a presence interval is certified over the part of the step where
+            // it exists, whose ends are interval ends (an obstacle appearing on the agent is a
+            // contact at its first instant); absent over the whole step, it has nothing to
+            // certify.
+            let Some((a, b)) = obstacle.present_within(t0, t1) else {
+                continue;
+            };
+            let whole = a == t0 && b == t1;
             let obstacle_k = obstacle.speed_bound(t0, t1);
             let k = path.speed_bound + obstacle_k;
             let (sa, sb) = (self.prev[i].sphere, self.next[i].sphere);
-            let cheap = if gap == 0.0 {
+            let cheap = if !whole {
+                f64::NEG_INFINITY
+            } else if gap == 0.0 {
                 lipschitz_lower_bound(sa, sb, k, t1 - t0)
             } else {
                 lipschitz_lower_bound(widen_lower(sa, gap), widen_lower(sb, gap), k, t1 - t0)
@@ -254,13 +264,6 @@ where
             let exact = |st: &ObstacleState<D>, p: &SVector<f64, D>, t: f64| {
                 best_bound(st, p, r, &obstacle.motion.rounding_scale(t), 0.0)
             };
-            let ba = *self.prev[i]
-                .exact
-                .get_or_insert_with(|| exact(&prev[i], &p0, t0));
-            let bb = *self.next[i]
-                .exact
-                .get_or_insert_with(|| exact(&next[i], &p1, t1));
-            let (ba, bb) = (widen(ba, true), widen(bb, false));
             let radius = self.radius;
             let mut eval = |t: f64| {
                 let scale = obstacle.motion.rounding_scale(t);
@@ -269,17 +272,27 @@ where
                     false,
                 )
             };
+            let ba = if a == t0 {
+                let ba = *self.prev[i]
+                    .exact
+                    .get_or_insert_with(|| exact(&prev[i], &p0, t0));
+                widen(ba, true)
+            } else {
+                eval(a)
+            };
+            let bb = if b == t1 {
+                let bb = *self.next[i]
+                    .exact
+                    .get_or_insert_with(|| exact(&next[i], &p1, t1));
+                widen(bb, false)
+            } else {
+                eval(b)
+            };
             // Each piece is re-bounded: the agent's speed over the piece, the obstacle's over
             // the step.
             let piece_k = |a: f64, b: f64| path.speed_bound_on(a, b) + obstacle_k;
-            let (state, evaluations) = certify(
-                (t0, ba),
-                (t1, bb),
-                &piece_k,
-                run_min,
-                &self.limits,
-                &mut eval,
-            );
+            let (state, evaluations) =
+                certify((a, ba), (b, bb), &piece_k, run_min, &self.limits, &mut eval);
             self.findings.evaluations += u64::from(evaluations);
             let f = &mut self.findings;
             f.lower(state.lower_bound().max(cheap), i);

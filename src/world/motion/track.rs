@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::waypoints::{InterpolationSpec, interpolation};
 use super::{At, MotionConfig};
-use crate::geometry::motion::{Constant, Keyframe, Motion, Waypoints};
+use crate::geometry::motion::{Constant, Keyframe, Motion, Present, Waypoints};
 use crate::world::error::WorldError;
 use crate::world::track::Track;
 
@@ -22,9 +22,24 @@ pub struct TrackSpec {
     /// The track's CSV file, relative to the world file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub file: Option<String>,
+    /// When the obstacle exists: `"always"` (the default: before its first keyframe it holds
+    /// the first, after its last the last) or `"keyframes"` (from its first keyframe's time to
+    /// its last's, absent outside: a recorded pedestrian entering and leaving the scene).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub presence: Option<TrackPresence>,
     /// The track's rows, read when the world is loaded ([`super::resolve_tracks`]).
     #[serde(skip)]
     pub track: Option<Arc<Track>>,
+}
+
+/// A track obstacle's presence (`TrackSpec::presence`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackPresence {
+    /// At every time, holding the first and last keyframes beyond them.
+    Always,
+    /// Over `[first keyframe's t, last keyframe's t]` only.
+    Keyframes,
 }
 
 impl MotionConfig for TrackSpec {
@@ -70,8 +85,14 @@ impl MotionConfig for TrackSpec {
                 })
                 .collect()
         };
+        let span = keys.first().zip(keys.last()).map_or((0.0, 0.0), |(a, b)| (a.t, b.t));
         let motion = Waypoints::new(keys, interpolation(self.interpolation))
             .map_err(|e| at.err(Self::FIELD, e.to_string()))?;
+        if self.presence == Some(TrackPresence::Keyframes) {
+            let present = Present::new(Arc::new(motion), span.0, span.1)
+                .ok_or_else(|| at.err("presence", "the keyframes' times are not ordered"))?;
+            return Ok(Arc::new(present));
+        }
         Ok(Arc::new(motion))
     }
 }
