@@ -233,7 +233,24 @@ fn controllers_and_backends_ignore_an_absent_obstacle() {
                 positions(&absent),
                 "{backend} {controller}"
             );
-            if controller != "nominal" {
+            if controller == "nominal" {
+                // It walks through the pedestrian's first keyframe: a certified contact where
+                // the pedestrian is held there, none where it is absent, and Rapier (its collider
+                // disabled while absent) sees an intersection only where it is held.
+                let report = |name: &str| -> serde_json::Value {
+                    let out = dir.path().join(format!("{name}-{backend}-{controller}"));
+                    serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                        .unwrap()
+                };
+                let (absent, held) = (report("absent"), report("held"));
+                assert_eq!(absent["verdict"], "pass", "{backend}: {absent}");
+                assert_eq!(held["verdict"], "fail", "{backend}");
+                if backend == "rapier" {
+                    assert_eq!(absent["rapier_intersection_steps"], 0);
+                    assert_eq!(absent["rapier_oracle_disagreement_steps"], 0);
+                    assert!(held["rapier_intersection_steps"].as_u64().unwrap() > 0);
+                }
+            } else {
                 // The nominal law ignores every obstacle.
                 assert_ne!(positions(&none), positions(&held), "{backend} {controller}");
             }

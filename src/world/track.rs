@@ -105,6 +105,37 @@ fn quote(cell: &str) -> String {
     }
 }
 
+/// The numbers of one row of a track file (line `line`), each finite; an error names its
+/// column (`header`'s name).
+fn cell_values(
+    name: &str,
+    line: usize,
+    record: &csv::StringRecord,
+    header: &[&str],
+) -> Result<Vec<f64>, TrackError> {
+    let mut values = Vec::with_capacity(record.len());
+    for (k, field) in record.iter().enumerate() {
+        let v: f64 = field.parse().map_err(|_| {
+            TrackError::new(
+                name,
+                Some(line),
+                Some(header[k]),
+                format!("`{}` is not a number", quote(field)),
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(TrackError::new(
+                name,
+                Some(line),
+                Some(header[k]),
+                format!("{v} is not finite"),
+            ));
+        }
+        values.push(v);
+    }
+    Ok(values)
+}
+
 /// As [`parse_track`], refusing more than `limits.track_rows` rows. Errors describe what is
 /// wrong; they quote no part of a file whose header is not a track header, and at most
 /// 40 characters of a cell of a track file.
@@ -163,26 +194,7 @@ pub fn parse_track_limited(name: &str, text: &str, limits: &Limits) -> Result<Tr
                 format!("{} fields, expected {columns} (the header's)", record.len()),
             ));
         }
-        let mut values = Vec::with_capacity(columns);
-        for (k, field) in record.iter().enumerate() {
-            let v: f64 = field.parse().map_err(|_| {
-                TrackError::new(
-                    name,
-                    Some(line),
-                    Some(header[k]),
-                    format!("`{}` is not a number", quote(field)),
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(TrackError::new(
-                    name,
-                    Some(line),
-                    Some(header[k]),
-                    format!("{v} is not finite"),
-                ));
-            }
-            values.push(v);
-        }
+        let values = cell_values(name, line, &record, &header)?;
         let k = if dimension == 2 { 1 } else { 3 };
         let row = TrackRow {
             t: values[0],

@@ -125,6 +125,34 @@ fn widen(b: PointBound, gap: f64, at_start: bool) -> PointBound {
     }
 }
 
+/// The contact with obstacle `i` (`obstacle`) at `time` on `path`, with its class from the
+/// closest point of the obstacle to the agent's center at that instant and the agent's velocity
+/// there. When the closest-point query gives no answer, the direction from the obstacle's
+/// center stands in for it (docs/contacts.md).
+fn contact_at<const D: usize>(
+    obstacle: &Obstacle<D>,
+    path: &AgentPath<D>,
+    time: f64,
+    i: usize,
+    depth: f64,
+) -> Contact
+where
+    ObstacleState<D>: Oracle<D>,
+{
+    let p = path.position(time);
+    let snapshot = obstacle.at(time);
+    let n = match snapshot.oracle_closest_points(&p, 0.0) {
+        Ok(Some(s)) => p - s.obstacle_point,
+        _ => p - snapshot.center,
+    };
+    Contact {
+        time,
+        obstacle: i,
+        depth,
+        class: Some(classify_contact(&path.velocity(time), &n)),
+    }
+}
+
 /// The end bounds of an obstacle at one sample: the sphere bound always, the exact bound when
 /// it was needed.
 #[derive(Clone, Copy, Debug)]
@@ -301,23 +329,7 @@ where
                 IntervalState::Contact { time, depth, .. } => {
                     f.contact_intervals += 1;
                     if f.first_contact.is_none_or(|c| time < c.time) {
-                        // The closest point of the obstacle to the agent's center at the
-                        // witness instant, and the agent's velocity there.
-                        // When the closest-point query gives no answer, the direction from
-                        // the obstacle's center stands in for it (docs/contacts.md).
-                        let p = path.position(time);
-                        let snapshot = obstacle.at(time);
-                        let n = match snapshot.oracle_closest_points(&p, 0.0) {
-                            Ok(Some(s)) => p - s.obstacle_point,
-                            _ => p - snapshot.center,
-                        };
-                        let class = Some(classify_contact(&path.velocity(time), &n));
-                        f.first_contact = Some(Contact {
-                            time,
-                            obstacle: i,
-                            depth,
-                            class,
-                        });
+                        f.first_contact = Some(contact_at(obstacle, path, time, i, depth));
                     }
                     f.push(Event {
                         t0,
