@@ -579,6 +579,9 @@ fn check_outside_obstacles<const D: usize>(
         ("goal", "goal", goal),
     ] {
         for (index, o) in obstacles.iter().enumerate() {
+            if !o.obstacle.present(0.0) {
+                continue;
+            }
             let state = o.obstacle.at(0.0);
             let clearance = state.project(p).signed_distance - agent.radius;
             if state.contains(p) || !(clearance > 0.0) {
