@@ -5,13 +5,16 @@ Every number in those tables comes from one of these commands; each prints a Mar
 and writes its raw results to OUT/<target>.json. Runs under `nice -n 5`; the budgets are the
 arguments, so a loaded machine can run a smaller version (the tables say which was run).
 
-    python3 benches/search_targets.py vs-random   [--seeds 20] [--budget 2000]
+    python3 benches/search_targets.py vs-random   [--seeds 20] [--budget 2000] [--family L] [--methods M,...]
     python3 benches/search_targets.py below-mc    [--random 10000] [--budget 2000] [--seeds 5]
     python3 benches/search_targets.py estimators  [--mc 10000] [--seeds 20] [--estimators mc,subset,ce-is]
                                                   [--family LABEL]   (processes may share --out)
     python3 benches/search_targets.py rare        [--budget 50000] [--estimators subset,ce-is]
-    python3 benches/search_targets.py shrink      [--count 10000] [--sample 0]
-    python3 benches/search_targets.py psytaliro   [--budget 200] [--seeds 5]   (needs the venv)
+    python3 benches/search_targets.py shrink      [--count 10000] [--sample 0] [--limit 0]
+    python3 benches/search_targets.py psytaliro   [--budget 200] [--seeds 5] [--family L]   (needs the venv)
+
+Each run appends its records to OUT/<target>.partial.jsonl as they are measured; vs-random and
+shrink stopped with SIGINT print the table of what finished.
 
 The binary is target/release/cavf (override with CAVF=...); OUT is /tmp/cavf-search-targets
 (override with --out).
@@ -76,12 +79,22 @@ def falsify(spec: list[str], method: str, budget: int, seed: int, out: Path, unt
 def vs_random(a: argparse.Namespace) -> None:
     rows, raw = [], {}
     for label, spec in [DEFAULT_2D, FAST_SPIN, KEYFRAMED]:
-        for method in ["cmaes", "ce", "random"]:
-            recs = [falsify(spec, method, a.budget, s, a.out) for s in range(a.seeds)]
+        if not wanted(a, label):
+            continue
+        for method in a.methods.split(","):
+            recs = []
+            try:
+                for s in range(a.seeds):
+                    recs.append(falsify(spec, method, a.budget, s, a.out))
+                    partial(a, "vs-random", {"family": label, "method": method, "seed": s, **recs[-1]})
+            except KeyboardInterrupt:
+                print(f"# stopped: {label} {method} after {len(recs)} seeds", flush=True)
+            if not recs:
+                continue
             found = [r["simulations_to_first_falsification"] for r in recs
                      if r["simulations_to_first_falsification"] is not None]
             raw[f"{label}/{method}"] = recs
-            rows.append(f"| {label} (d = {recs[0]['dimension']}) | {method} | {len(found)} of {a.seeds} "
+            rows.append(f"| {label} (d = {recs[0]['dimension']}) | {method} | {len(found)} of {len(recs)} "
                         f"| {quartiles(found)} |")
             print(rows[-1], flush=True)
     table = ("| family | method | found | sims to first contact: q25 / median / q75 (found runs) |\n"
@@ -95,7 +108,13 @@ def below_mc(a: argparse.Namespace) -> None:
         if a.family and a.family not in label:
             continue
         rnd = falsify(spec, "random", a.random, 10_000 + 0, a.out, until="budget")
-        opt = {m: [falsify(spec, m, a.budget, s, a.out) for s in range(a.seeds)] for m in ["cmaes", "ce"]}
+        partial(a, "below-mc", {"family": label, "method": "random", "seed": 10_000, **rnd})
+        opt = {}
+        for m in ["cmaes", "ce"]:
+            opt[m] = []
+            for s in range(a.seeds):
+                opt[m].append(falsify(spec, m, a.budget, s, a.out))
+                partial(a, "below-mc", {"family": label, "method": m, "seed": s, **opt[m][-1]})
         raw[label] = {"random": rnd, **opt}
         for m, recs in opt.items():
             found = sum(r["simulations_to_first_falsification"] is not None for r in recs)
@@ -199,22 +218,15 @@ def shrink(a: argparse.Namespace) -> None:
     if a.sample:
         step = max(1, len(files) // a.sample)
         files = files[::step][: a.sample]
+    if a.limit:
+        files = files[: a.limit]
     kept, times, raw, skipped = [], [], [], 0
-    for f in files:
-        d = a.out / "shrink-one"
-        t = time.time()
-        p = run(["shrink", str(f), "--controller", "cavf", "--out", str(d)], check=False)
-        dt = time.time() - t
-        if p.returncode != 0:
-            skipped += 1
-            raw.append({"world": f.name, "exit": p.returncode, "stderr": p.stderr[-300:]})
-            continue
-        s = json.loads((d / "shrink.json").read_text())
-        s["world"], s["wall_s"] = f.name, dt
-        raw.append(s)
-        kept.append(s["obstacles_after"])
-        times.append(dt)
-        shutil.rmtree(d)
+    try:
+        shrink_all(a, files, kept, times, raw)
+    except KeyboardInterrupt:
+        print(f"# stopped after {len(raw)} of {len(files)} worlds (seed order)", flush=True)
+        files = files[: len(raw)]
+    skipped = sum("exit" in r for r in raw)
     before = [r["obstacles_before"] for r in raw if "obstacles_before" in r]
     table = ("| worlds shrunk | obstacles before: median (max) | kept: median (max) | start moved | "
              "median time to shrink (loaded machine) | not shrunk |\n|---|---|---|---|---|---|\n"
@@ -224,10 +236,32 @@ def shrink(a: argparse.Namespace) -> None:
     finish(a, "shrink", table, raw)
 
 
+def shrink_all(a: argparse.Namespace, files: list, kept: list, times: list, raw: list) -> None:
+    """Shrinks `files` in order, appending to the lists as each finishes."""
+    for f in files:
+        d = a.out / "shrink-one"
+        t = time.time()
+        p = run(["shrink", str(f), "--controller", "cavf", "--out", str(d)], check=False)
+        dt = time.time() - t
+        if p.returncode != 0:
+            raw.append({"world": f.name, "exit": p.returncode, "stderr": p.stderr[-300:]})
+            partial(a, "shrink", raw[-1])
+            continue
+        s = json.loads((d / "shrink.json").read_text())
+        s["world"], s["wall_s"] = f.name, dt
+        raw.append(s)
+        kept.append(s["obstacles_after"])
+        times.append(dt)
+        partial(a, "shrink", s)
+        shutil.rmtree(d)
+
+
 def psytaliro(a: argparse.Namespace) -> None:
     rows, raw = [], []
     script = ROOT / "python" / "examples" / "psytaliro_falsify.py"
     for label, spec in [DEFAULT_2D, KEYFRAMED]:
+        if not wanted(a, label):
+            continue
         per: dict[str, list] = {}
         for s in range(a.seeds):
             args = [sys.executable, str(script), *spec[:1], "--budget", str(a.budget), "--seed", str(s)]
@@ -237,6 +271,7 @@ def psytaliro(a: argparse.Namespace) -> None:
                     sys.exit(p.stderr)
                 rec = json.loads(p.stdout)
                 raw.append({"family": label, "seed": s, "optimizer": opt, **rec})
+                partial(a, "psytaliro", raw[-1])
                 for r in rec["rows"]:
                     if r["method"].startswith("cavf") and opt != "dual-annealing":
                         continue
@@ -250,6 +285,17 @@ def psytaliro(a: argparse.Namespace) -> None:
     table = (f"| family | tool and method (budget {a.budget}) | certified contact | sims to first contact: "
              "q25 / median / q75 | best robustness: median (min) |\n|---|---|---|---|---|\n" + "\n".join(rows))
     finish(a, "psytaliro", table, raw)
+
+
+def partial(a: argparse.Namespace, name: str, rec) -> None:
+    """Appends one record to OUT/<name>.partial.jsonl as it is measured, so a run stopped
+    before its end still leaves its results."""
+    with open(a.out / f"{name}.partial.jsonl", "a") as f:
+        f.write(json.dumps(rec) + "\n")
+
+
+def wanted(a: argparse.Namespace, label: str) -> bool:
+    return not a.family or a.family in label
 
 
 def finish(a: argparse.Namespace, name: str, table: str, raw) -> None:
@@ -270,6 +316,8 @@ def main() -> None:
     ap.add_argument("--family", default="", help="below-mc, estimators: only the families whose label contains this")
     ap.add_argument("--estimators", default="subset,ce-is", help="rare: the estimators, comma-separated")
     ap.add_argument("--sample", type=int, default=0, help="shrink: this many failing worlds (0: all)")
+    ap.add_argument("--limit", type=int, default=0, help="shrink: only the first this many failing worlds in seed order")
+    ap.add_argument("--methods", default="cmaes,ce,random", help="vs-random: the methods, comma-separated")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     defaults = {"vs-random": 2000, "below-mc": 2000, "rare": 50_000, "psytaliro": 200}
