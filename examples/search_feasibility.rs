@@ -25,6 +25,8 @@ fn main() {
         .map(|e| e.expect("entry").path())
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
+    // A CrowdNav spec has no search space (docs/search.md).
+    files.retain(|p| load_spec(p).is_ok_and(|s| s.crowdnav.is_none()));
     files.sort();
     for p in files {
         let name = format!("specs/{}", p.file_name().unwrap().to_string_lossy());

@@ -208,11 +208,13 @@ fn the_first_fitting_candidate_is_taken() {
 /// an explicit infeasibility.
 #[test]
 fn every_family_has_a_space() {
+    // Every shipped spec but the CrowdNav scene, which has none (a test below).
     let mut specs: Vec<(String, CampaignSpec)> = std::fs::read_dir(repo("specs"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .map(|p| (p.display().to_string(), load_spec(&p).unwrap()))
+        .filter(|(_, spec)| spec.crowdnav.is_none())
         .collect();
     specs.sort_by(|a, b| a.0.cmp(&b.0));
     specs.push(("3d".into(), CampaignSpec::default_3d()));
@@ -368,10 +370,22 @@ fn print_world_and_print_space_from_the_command_line() {
     let out = cavf(&["campaign", "--print-world", &json]);
     assert_eq!(String::from_utf8(out.stdout).unwrap(), bytes(&space, &z));
     let last = arg.len() - 1;
-    for bad in ["0.5,0.5", &format!("{},1.5", arg[..last].join(",")), "x"] {
+    let wrong_length = format!("dimension {}", d_2d());
+    let outside = format!("z[{last}] = 1.5 is outside [0, 1]");
+    let outside_z = format!("{},1.5", arg[..last].join(","));
+    for (bad, needle) in [
+        ("0.5,0.5", wrong_length.as_str()),
+        (outside_z.as_str(), outside.as_str()),
+        ("x", "--print-world"),
+    ] {
         let out = cavf(&["campaign", "--print-world", bad]);
         assert_eq!(out.status.code(), Some(2), "{bad}");
         assert!(out.stdout.is_empty());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("--print-world") && err.contains(needle),
+            "{err}"
+        );
     }
 }
 
@@ -555,14 +569,36 @@ fn bad_falsify_input_is_exit_2_and_writes_nothing() {
         dir.path(),
         serde_json::json!({"agent.position[0]": [0.3, 0.1]}),
     );
-    let cases: Vec<Vec<String>> = vec![
-        vec!["--budget".into(), "0".into()],
-        vec!["nope.json".into()],
-        vec![empty.display().to_string()],
-        vec![repo("worlds/moving_ellipse.json").display().to_string()],
-        vec!["--dimension".into(), "4".into()],
+    let missing = dir.path().join("missing");
+    std::fs::create_dir(&missing).unwrap();
+    let missing = parameter_world(
+        &missing,
+        serde_json::json!({"obstacles[3].velocity[1]": [0.0, 1.0]}),
+    );
+    let (empty_name, missing_name) = (empty.display().to_string(), missing.display().to_string());
+    let plain = repo("worlds/moving_ellipse.json").display().to_string();
+    let crowdnav = repo("specs/crowdnav_2d.json").display().to_string();
+    // Each case and what its message must name (the option, or the file and the JSON path).
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (vec!["--budget".into(), "0".into()], vec!["--budget"]),
+        (vec!["nope.json".into()], vec!["nope.json"]),
+        (
+            vec![empty_name.clone()],
+            vec![empty_name.as_str(), "agent.position[0]", "empty range"],
+        ),
+        (
+            vec![missing_name.clone()],
+            vec![
+                missing_name.as_str(),
+                "obstacles[3].velocity[1]",
+                "no such value",
+            ],
+        ),
+        (vec![plain.clone()], vec![plain.as_str(), "parameters"]),
+        (vec![crowdnav.clone()], vec![crowdnav.as_str(), "crowdnav"]),
+        (vec!["--dimension".into(), "4".into()], vec!["4"]),
     ];
-    for (i, extra) in cases.iter().enumerate() {
+    for (i, (extra, needles)) in cases.iter().enumerate() {
         let out = dir.path().join(format!("out{i}"));
         let mut args = vec![
             "falsify".to_string(),
@@ -573,9 +609,32 @@ fn bad_falsify_input_is_exit_2_and_writes_nothing() {
         let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
         let o = cavf(&a);
         assert_eq!(o.status.code(), Some(2), "{extra:?}");
-        assert!(!String::from_utf8_lossy(&o.stderr).is_empty());
+        let err = String::from_utf8_lossy(&o.stderr);
+        for needle in needles {
+            assert!(err.contains(needle), "{extra:?}: {err}");
+        }
         assert!(!out.exists(), "{extra:?} wrote {}", out.display());
     }
+}
+
+/// A CrowdNav spec replaces the generator with a scene the space does not describe: printing
+/// its space or a world of it is an error naming the spec and `crowdnav`, not a search of the
+/// obstacle generator's worlds.
+#[test]
+fn a_crowdnav_spec_has_no_search_space() {
+    let spec = repo("specs/crowdnav_2d.json");
+    let name = spec.display().to_string();
+    for extra in [vec!["--print-space"], vec!["--print-world", "0.5"]] {
+        let mut args = vec!["campaign", name.as_str()];
+        args.extend(extra.iter().copied());
+        let o = cavf(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        assert!(o.stdout.is_empty(), "{extra:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&name) && err.contains("crowdnav"), "{err}");
+    }
+    let loaded = SearchSpace::load(&spec).unwrap_err();
+    assert!(loaded.contains("crowdnav"), "{loaded}");
 }
 
 /// A failing campaign world, shrunk: it still has a certified contact (replayed by `cavf

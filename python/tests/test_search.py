@@ -2,6 +2,7 @@
 cavf on the same space."""
 
 import json
+import pathlib
 import subprocess
 
 import pytest
@@ -54,6 +55,15 @@ def test_points_that_are_not_points_of_the_space_are_value_errors():
         spec.world([0.5] * (d - 1) + [1.5])
     with pytest.raises(TypeError):
         cavf.Spec(3.0)
+
+
+def test_a_crowdnav_spec_has_no_search_space():
+    # The CrowdNav scene is not the generator the space describes (docs/search.md).
+    path = pathlib.Path(__file__).resolve().parents[2] / "specs" / "crowdnav_2d.json"
+    with pytest.raises(ValueError, match="crowdnav"):
+        cavf.Spec(json.loads(path.read_text()))
+    with pytest.raises(ValueError, match="crowdnav"):
+        cavf.Spec(path)
 
 
 def test_the_worlds_are_the_clis(cli, tmp_path):

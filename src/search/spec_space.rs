@@ -174,6 +174,18 @@ impl SpecSpace {
         attempts: usize,
     ) -> Result<Self, crate::campaign::CampaignError> {
         spec.check(file)?;
+        if spec.crowdnav.is_some() {
+            // The CrowdNav scene replaces the generator: its humans are placed by rejection from
+            // the world's seed, a family the slots below do not describe.
+            return Err(crate::campaign::CampaignError::Spec {
+                file: file.to_string(),
+                path: "crowdnav".into(),
+                message: "the search space does not cover the CrowdNav scene (it would search \
+                          the obstacle generator's worlds instead); run this spec with \
+                          `cavf campaign`, or search a spec without `crowdnav`"
+                    .into(),
+            });
+        }
         let mut agent = Recorder::default();
         draw_agent(&spec, &mut agent);
         let mut start_goal = Recorder::default();
