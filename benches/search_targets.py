@@ -6,7 +6,7 @@ and writes its raw results to OUT/<target>.json. Runs under `nice -n 5`; the bud
 arguments, so a loaded machine can run a smaller version (the tables say which was run).
 
     python3 benches/search_targets.py vs-random   [--seeds 20] [--budget 2000] [--family L] [--methods M,...]
-    python3 benches/search_targets.py below-mc    [--random 10000] [--budget 2000] [--seeds 5]
+    python3 benches/search_targets.py below-mc    [--random 10000] [--budget 2000] [--seeds 5] [--chunk 0]
     python3 benches/search_targets.py estimators  [--mc 10000] [--seeds 20] [--estimators mc,subset,ce-is]
                                                   [--family LABEL]   (processes may share --out)
     python3 benches/search_targets.py rare        [--budget 50000] [--estimators subset,ce-is]
@@ -107,22 +107,33 @@ def below_mc(a: argparse.Namespace) -> None:
     for label, spec in [DHDT_2D, DEFAULT_3D, KEYFRAMED_DHDT]:
         if a.family and a.family not in label:
             continue
-        rnd = falsify(spec, "random", a.random, 10_000 + 0, a.out, until="budget")
-        partial(a, "below-mc", {"family": label, "method": "random", "seed": 10_000, **rnd})
-        opt = {}
-        for m in ["cmaes", "ce"]:
-            opt[m] = []
-            for s in range(a.seeds):
-                opt[m].append(falsify(spec, m, a.budget, s, a.out))
-                partial(a, "below-mc", {"family": label, "method": m, "seed": s, **opt[m][-1]})
+        # The N random points in runs of `--chunk` points (seeds 10000, 10001, ...), each recorded
+        # as it ends, interleaved with the optimizer runs, so a stopped run still has both.
+        chunk = a.chunk or a.random
+        seeds = list(range(10_000, 10_000 + math.ceil(a.random / chunk)))
+        chunks, opt = [], {"cmaes": [], "ce": []}
+        try:
+            for i in range(max(len(seeds), a.seeds)):
+                if i < len(seeds):
+                    n = min(chunk, a.random - i * chunk)
+                    chunks.append(falsify(spec, "random", n, seeds[i], a.out, until="budget"))
+                    partial(a, "below-mc", {"family": label, "method": "random", "seed": seeds[i], **chunks[-1]})
+                for m in opt if i < a.seeds else []:
+                    opt[m].append(falsify(spec, m, a.budget, i, a.out))
+                    partial(a, "below-mc", {"family": label, "method": m, "seed": i, **opt[m][-1]})
+        except KeyboardInterrupt:
+            print(f"# stopped: {label} after {len(chunks)} random runs", flush=True)
+        lowest = min(chunks, key=lambda r: r["best_robustness"])
+        rnd = {**lowest, "simulations": sum(r["simulations"] for r in chunks)}
+        opt = {m: recs for m, recs in opt.items() if recs}
         raw[label] = {"random": rnd, **opt}
         for m, recs in opt.items():
             found = sum(r["simulations_to_first_falsification"] is not None for r in recs)
             best = [r["best_robustness"] for r in recs]
             below = sum(b < rnd["best_robustness"] for b in best)
             rows.append(f"| {label} | {rnd['simulations']} random worlds: {rnd['best_robustness']:.4g} m "
-                        f"({rnd['best_verdict']}) | {m} | {found} of {a.seeds} | "
-                        f"{statistics.median(best):.4g} m (min {min(best):.4g}) | {below} of {a.seeds} |")
+                        f"({rnd['best_verdict']}) | {m} | {found} of {len(recs)} | "
+                        f"{statistics.median(best):.4g} m (min {min(best):.4g}) | {below} of {len(recs)} |")
             print(rows[-1], flush=True)
     table = ("| family | lowest robustness of N uniform random worlds | method (budget "
              f"{a.budget}) | certified contact | best robustness: median (min) | below the random minimum |\n"
@@ -266,7 +277,10 @@ def psytaliro(a: argparse.Namespace) -> None:
         for s in range(a.seeds):
             args = [sys.executable, str(script), *spec[:1], "--budget", str(a.budget), "--seed", str(s)]
             for opt in ["dual-annealing", "uniform"]:
-                p = subprocess.run(["nice", "-n", "5", *args, "--optimizer", opt], capture_output=True, text=True)
+                # cavf falsify's three methods run once per seed, beside dual annealing.
+                only = ["--psytaliro-only"] if opt != "dual-annealing" else []
+                p = subprocess.run(["nice", "-n", "5", *args, "--optimizer", opt, *only],
+                                   capture_output=True, text=True)
                 if p.returncode != 0:
                     sys.exit(p.stderr)
                 rec = json.loads(p.stdout)
@@ -311,6 +325,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--budget", type=int, default=None)
     ap.add_argument("--random", type=int, default=10_000)
+    ap.add_argument("--chunk", type=int, default=0, help="below-mc: the random points in runs of this many (0: one run)")
     ap.add_argument("--mc", type=int, default=10_000)
     ap.add_argument("--count", type=int, default=10_000)
     ap.add_argument("--family", default="", help="below-mc, estimators: only the families whose label contains this")

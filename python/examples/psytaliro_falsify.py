@@ -70,10 +70,11 @@ def main() -> None:
     ap.add_argument("--budget", type=int, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--optimizer", choices=["dual-annealing", "uniform"], default="dual-annealing")
+    ap.add_argument("--psytaliro-only", action="store_true", help="skip cavf falsify's run")
     args = ap.parse_args()
     spec = cavf.Spec(args.spec)
     rows = [psytaliro(spec, args.controller, args.optimizer, args.budget, args.seed)]
-    if hasattr(cavf, "falsify"):
+    if not args.psytaliro_only:
         result = cavf.falsify(spec, controller=args.controller, budget=args.budget, seed=args.seed)
         for run in result["runs"]:
             rows.append(
