@@ -274,7 +274,7 @@ def psytaliro(a: argparse.Namespace) -> None:
         if not wanted(a, label):
             continue
         per: dict[str, list] = {}
-        for s in range(a.seeds):
+        for s in range(1, a.seeds + 1):  # PSY-TaLiRo's seeds start at 1
             args = [sys.executable, str(script), *spec[:1], "--budget", str(a.budget), "--seed", str(s)]
             for opt in ["dual-annealing", "uniform"]:
                 # cavf falsify's three methods run once per seed, beside dual annealing.
