@@ -124,31 +124,6 @@ class NativeController:
     @property
     def name(self) -> str: ...
 
-class Session:
-    """A run stepped from outside (the engine of ``cavf.gym.CavfEnv``)."""
-
-    def __init__(
-        self,
-        world: World,
-        backend: str = "rapier",
-        k: int = 3,
-        goal_reward: float = 1.0,
-        collision_reward: float = -1.0,
-    ) -> None: ...
-    @property
-    def observation_size(self) -> int: ...
-    def observation(self) -> FloatArray: ...
-    @property
-    def time(self) -> float: ...
-    @property
-    def total_steps(self) -> int: ...
-    @property
-    def ended(self) -> bool: ...
-    def step(
-        self, u: Sequence[float] | FloatArray
-    ) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]: ...
-    def report(self) -> str: ...
-
 class EnvCore:
     """One environment of ``cavf.gym.CavfEnv`` (``cavf::run::batch::Env``): normalised
     observation and action, clipping, next-episode replay for pickling."""
@@ -179,6 +154,10 @@ class EnvCore:
     ) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]: ...
     def inputs(self) -> FloatArray: ...
     def replay(self, world_seed: int, inputs: FloatArray) -> FloatArray: ...
+    def render_svg(self) -> str:
+        """The figure of the episode so far (``path.svg`` in 2D, ``projections.svg`` in 3D)."""
+    def render(self) -> npt.NDArray[np.uint8]:
+        """``render_svg()`` rasterised without its text, ``(H, W, 3)``."""
     def report(self) -> str: ...
 
 class VectorCore:
@@ -218,6 +197,10 @@ class RunFiles:
     """A run kept for ``cavf.Result.write``: writes what ``cavf run --out`` writes."""
 
     def write(self, dir: str) -> None: ...
+
+def rasterize_svg(text: str) -> npt.NDArray[np.uint8]:
+    """An SVG document rasterised onto white as ``CavfEnv.render()`` does, ``(H, W, 3)``
+    (text is not drawn)."""
 
 def worlds() -> list[str]: ...
 def backends() -> list[str]: ...

@@ -83,14 +83,17 @@ class CavfEnv(gym.Env):
 
     ``info`` of a step: ``t``, ``clearance``, ``collision``, ``contact_intervals``,
     ``undecided_intervals``, ``left_bounds``, ``distance_to_goal``, ``action_clipped``,
-    ``end``. :meth:`report` is the run's report so far. There is no render mode yet: the
-    episode's files (figures, replay) come from :meth:`cavf.Result.write` of a run.
+    ``end``. :meth:`report` is the run's report so far.
+
+    ``render_mode``: ``"rgb_array"`` (:meth:`render` returns the episode's figure so far as an
+    ``(H, W, 3)`` ``uint8`` image), ``"human"`` (the same frames in a pygame window at every
+    step; ``pip install pygame``) or ``None``.
 
     Pickling and :func:`copy.deepcopy` rebuild the episode from the world, its seed and the
     inputs applied so far (the same state bit for bit) and keep ``np_random``'s state.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
 
     def __init__(
         self,
@@ -138,6 +141,8 @@ class CavfEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self._dimension,), dtype=np.float64)
         self._world_seed: Optional[int] = None
         self._started = False
+        self._window = None
+        self._clock = None
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         """Restarts the fixed world, or draws a world from the spec; returns
@@ -152,12 +157,81 @@ class CavfEnv(gym.Env):
             world_seed = int(world_seed)
         self._world_seed = world_seed
         self._started = True
-        return self._core.reset(world_seed)
+        out = self._core.reset(world_seed)
+        if self.render_mode == "human":
+            self._show()
+        return out
 
     def step(self, action):
         """One step with the action ``action`` (D numbers in ``[-1, 1]``): ``(observation,
         reward, terminated, truncated, info)``."""
+        if self.render_mode == "human":
+            out = self._core.step(action)
+            self._show()
+            return out
         return self._core.step(action)
+
+    def render(self):
+        """The frame of the episode so far, as Gymnasium's render API gives it.
+
+        ``render_mode="rgb_array"``: a NumPy ``(H, W, 3)`` ``uint8`` image, the figure that
+        ``cavf run --out`` draws for the episode so far (``path.svg`` in 2D,
+        ``projections.svg`` in 3D: the path, the obstacles at five (2D) or four (3D) times up to
+        now, the bounds, the goal and the certificate's marks), with the current state as the
+        path's last point, rasterised without its text (titles, axis and time labels).
+        ``render_mode="human"``: the same frame in a pygame window, shown at every
+        ``reset`` and ``step`` (at most ``metadata["render_fps"]`` frames a second); needs
+        ``pip install pygame``. ``None``: nothing (Gymnasium's convention).
+        """
+        if self.render_mode is None:
+            gym.logger.warn("render() without a render mode: CavfEnv(render_mode='rgb_array'|'human')")
+            return None
+        if not self._started:
+            raise gym.error.ResetNeeded("call reset() before render()")
+        if self.render_mode == "rgb_array":
+            return self._core.render()
+        self._show()
+        return None
+
+    def render_svg(self) -> str:
+        """The figure of the episode so far as SVG text, with its text (what :meth:`render`
+        rasterises)."""
+        if not self._started:
+            raise gym.error.ResetNeeded("call reset() before render_svg()")
+        return self._core.render_svg()
+
+    def _show(self) -> None:
+        try:
+            import pygame
+        except ImportError as e:
+            raise gym.error.DependencyNotInstalled(
+                'render_mode="human" shows frames with pygame: pip install pygame'
+            ) from e
+        frame = self._core.render()
+        h, w, _ = frame.shape
+        if self._window is None:
+            pygame.init()
+            pygame.display.set_caption("cavf")
+            self._window = pygame.display.set_mode((w, h))
+            self._clock = pygame.time.Clock()
+        elif self._window.get_size() != (w, h):
+            self._window = pygame.display.set_mode((w, h))
+        pygame.event.pump()
+        # pygame's surfaces are indexed (x, y): the frame, transposed.
+        pygame.surfarray.blit_array(self._window, frame.transpose(1, 0, 2))
+        pygame.display.flip()
+        self._clock.tick(self.metadata["render_fps"])
+
+    def close(self) -> None:
+        """Closes the pygame window of ``render_mode="human"``, if one is open."""
+        if self._window is not None:
+            import pygame
+
+            pygame.display.quit()
+            pygame.quit()
+            self._window = None
+            self._clock = None
+        super().close()
 
     def report(self) -> dict:
         """The report of the current run so far (``report.json`` as a dict)."""

@@ -8,6 +8,7 @@
 
 mod evaluate;
 mod outputs;
+mod render;
 mod vector_env;
 
 use std::sync::Arc;
@@ -27,8 +28,8 @@ use cavf::oracle::Oracle;
 use cavf::output::Report;
 use cavf::run::setup::controller_for;
 use cavf::run::{
-    AnyOutcome, BackendFor, BackendKind, End, FileRun, RunOptions, RunOutcome, Session,
-    StepFindings, run, run_with, run_world_file,
+    AnyOutcome, BackendFor, BackendKind, FileRun, RunOptions, RunOutcome, run, run_with,
+    run_world_file,
 };
 use cavf::search::falsify::{FalsifyOptions, Until, falsify};
 use cavf::search::optimizer::Method;
@@ -531,15 +532,17 @@ struct PyController<'py, const D: usize> {
 /// `u` from a Python value: a float64 NumPy array of length D, or any sequence of D numbers.
 fn extract_u<const D: usize>(value: &Bound<'_, PyAny>) -> PyResult<SVector<f64, D>> {
     if let Ok(a) = value.cast::<PyArray1<f64>>() {
-        let r = a.readonly();
-        let s = r.as_slice()?;
-        if s.len() == D {
-            return Ok(SVector::from_column_slice(s));
+        // A copy of a contiguous array, without registering a borrow (which costs more than
+        // the copy of D numbers); a strided array takes the sequence path below.
+        if let Ok(s) = a.to_vec() {
+            if s.len() == D {
+                return Ok(SVector::from_column_slice(&s));
+            }
+            return Err(PyValueError::new_err(format!(
+                "the control has {} components, expected {D}",
+                s.len()
+            )));
         }
-        return Err(PyValueError::new_err(format!(
-            "the control has {} components, expected {D}",
-            s.len()
-        )));
     }
     let v: Vec<f64> = value.extract().map_err(|_| {
         PyValueError::new_err(format!(
@@ -1005,253 +1008,6 @@ fn _summarize(lines: Vec<String>) -> PyResult<String> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Step-by-step sessions (the Gymnasium environment)
-
-enum SessionInner {
-    Two(Box<Session<'static, 2>>),
-    Three(Box<Session<'static, 3>>),
-}
-
-/// A run driven one step at a time by external inputs (the engine of `cavf.gym.CavfEnv`).
-///
-/// The observation (float64) is `[P (D), V (D), Pf (D)]` followed, for each of the `k`
-/// obstacles (walls included) nearest to the agent by signed distance, by
-/// `[present (1), center (D), velocity (D), semi_axes (D), semi_axes_rate (D),
-/// orientation (D·D, row-major), angular_velocity (1 in 2D, 3 in 3D)]`; slots without an
-/// obstacle are zeros (`present = 0`).
-#[pyclass(module = "cavf._cavf", name = "Session", unsendable)]
-pub struct PySession {
-    inner: SessionInner,
-    k: usize,
-    dimension: usize,
-    collision_reward: f64,
-    goal_reward: f64,
-    distance: f64,
-}
-
-fn obstacle_width(d: usize) -> usize {
-    1 + 4 * d + d * d + if d == 2 { 1 } else { 3 }
-}
-
-fn observation<const D: usize>(s: &Session<'static, D>, k: usize) -> Vec<f64>
-where
-    ObstacleState<D>: Oracle<D>,
-{
-    let st = s.state();
-    let w = s.world();
-    let width = obstacle_width(D);
-    let mut obs = Vec::with_capacity(3 * D + k * width);
-    obs.extend_from_slice(st.position.as_slice());
-    obs.extend_from_slice(st.velocity.as_slice());
-    obs.extend_from_slice(w.goal.as_slice());
-    let t = s.time();
-    let mut near: Vec<(f64, ObstacleState<D>)> = s
-        .obstacles()
-        .iter()
-        .map(|(_, o)| {
-            let state = o.at(t);
-            (state.project(&st.position).signed_distance, state)
-        })
-        .collect();
-    near.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for slot in 0..k {
-        match near.get(slot) {
-            Some((_, o)) => {
-                obs.push(1.0);
-                obs.extend_from_slice(o.center.as_slice());
-                obs.extend_from_slice(o.velocity.as_slice());
-                obs.extend_from_slice(o.semi_axes.as_slice());
-                obs.extend_from_slice(o.semi_axes_rate.as_slice());
-                for r in 0..D {
-                    for c in 0..D {
-                        obs.push(o.rotation[(r, c)]);
-                    }
-                }
-                let om = o.angular_velocity;
-                if D == 2 {
-                    obs.push(om[(1, 0)]);
-                } else {
-                    obs.extend_from_slice(&[om[(2, 1)], om[(0, 2)], om[(1, 0)]]);
-                }
-            }
-            None => obs.extend(std::iter::repeat_n(0.0, width)),
-        }
-    }
-    obs
-}
-
-fn end_name(e: &Option<End>) -> Option<String> {
-    e.as_ref().map(|e| match e {
-        End::Goal => "goal".to_string(),
-        End::Duration => "duration".to_string(),
-        End::Numerical(m) => format!("numerical: {m}"),
-        End::WallTimeLimit(m) => m.clone(),
-    })
-}
-
-fn findings_dict<'py>(py: Python<'py>, f: &StepFindings) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("t", f.t1)?;
-    d.set_item("clearance", f.clearance)?;
-    d.set_item("penetrating", f.penetrating)?;
-    d.set_item("contact_intervals", f.contact_intervals)?;
-    d.set_item("undecided_intervals", f.undecided_intervals)?;
-    d.set_item("left_bounds", f.left_bounds)?;
-    d.set_item("engine_intersection", f.engine_intersection)?;
-    d.set_item("distance_to_goal", f.distance_to_goal)?;
-    d.set_item("collision", f.collision())?;
-    d.set_item("end", end_name(&f.end))?;
-    Ok(d)
-}
-
-fn new_session<const D: usize>(
-    w: &TypedWorld<D>,
-    options: &RunOptions,
-) -> PyResult<Session<'static, D>>
-where
-    TypedWorld<D>: BackendFor<D>,
-    ObstacleState<D>: Oracle<D>,
-{
-    let (_, obstacles, drivers) = controller_for(w).map_err(value_error)?;
-    let stepper = w.stepper(&obstacles, options).map_err(value_error)?;
-    Ok(Session::new(w, None, obstacles, drivers, stepper))
-}
-
-macro_rules! with_session {
-    ($self:expr, $s:ident => $body:expr) => {
-        match &mut $self.inner {
-            SessionInner::Two($s) => $body,
-            SessionInner::Three($s) => $body,
-        }
-    };
-}
-
-#[pymethods]
-impl PySession {
-    /// A session of `world` through `backend`, observing the `k` nearest obstacles; the reward
-    /// of a step is the progress toward the goal (m), plus `goal_reward` when the goal is
-    /// reached and `collision_reward` at a collision.
-    #[new]
-    #[pyo3(signature = (world, backend = "rapier", k = 3, goal_reward = 1.0, collision_reward = -1.0))]
-    fn new(
-        world: &PyWorld,
-        backend: &str,
-        k: usize,
-        goal_reward: f64,
-        collision_reward: f64,
-    ) -> PyResult<Self> {
-        let options = RunOptions {
-            backend: backend_kind(backend)?,
-            contacts: false,
-        };
-        let (inner, distance) = match &world.world {
-            AnyWorld::Two(w) => (
-                SessionInner::Two(Box::new(new_session(w, &options)?)),
-                (w.agent.position - w.goal).norm(),
-            ),
-            AnyWorld::Three(w) => (
-                SessionInner::Three(Box::new(new_session(w, &options)?)),
-                (w.agent.position - w.goal).norm(),
-            ),
-        };
-        Ok(Self {
-            inner,
-            k,
-            dimension: world.world.dimension(),
-            collision_reward,
-            goal_reward,
-            distance,
-        })
-    }
-
-    /// The length of the observation vector.
-    #[getter]
-    fn observation_size(&self) -> usize {
-        3 * self.dimension + self.k * obstacle_width(self.dimension)
-    }
-
-    /// The current observation.
-    fn observation<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let k = self.k;
-        let v = with_session!(self, s => observation(s, k));
-        PyArray1::from_vec(py, v)
-    }
-
-    /// The current time, s.
-    #[getter]
-    fn time(&mut self) -> f64 {
-        with_session!(self, s => s.time())
-    }
-
-    /// The number of steps of the whole duration.
-    #[getter]
-    fn total_steps(&mut self) -> u64 {
-        with_session!(self, s => s.total_steps())
-    }
-
-    /// Whether the run has ended (goal, duration or numerical failure).
-    #[getter]
-    fn ended(&mut self) -> bool {
-        with_session!(self, s => s.end().is_some())
-    }
-
-    /// Advances one step with the input `u` (a sequence of D numbers, held over the step);
-    /// returns `(observation, reward, terminated, truncated, info)` as Gymnasium's `step`,
-    /// `info` holding the oracle's findings for the step. `terminated` on goal, collision or
-    /// numerical failure; `truncated` at the end of the duration.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        u: &Bound<'py, PyAny>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
-        let k = self.k;
-        let (f, obs) = match &mut self.inner {
-            SessionInner::Two(s) => {
-                let u = extract_u::<2>(u)?;
-                (s.step(&u), observation(s, k))
-            }
-            SessionInner::Three(s) => {
-                let u = extract_u::<3>(u)?;
-                (s.step(&u), observation(s, k))
-            }
-        };
-        let f = f.ok_or_else(|| PyRuntimeError::new_err("the run has ended: call reset()"))?;
-        let mut reward = self.distance - f.distance_to_goal;
-        self.distance = f.distance_to_goal;
-        let goal = f.end == Some(End::Goal);
-        let numerical = matches!(f.end, Some(End::Numerical(_)));
-        if goal {
-            reward += self.goal_reward;
-        }
-        if f.collision() {
-            reward += self.collision_reward;
-        }
-        let terminated = goal || numerical || f.collision();
-        let truncated = !terminated && f.end == Some(End::Duration);
-        let info = findings_dict(py, &f)?;
-        Ok((
-            PyArray1::from_vec(py, obs),
-            reward,
-            terminated,
-            truncated,
-            info,
-        ))
-    }
-
-    /// The report of the run so far, as JSON.
-    fn report(&mut self) -> PyResult<String> {
-        let r = with_session!(self, s => s.report());
-        serde_json::to_string(&r).map_err(value_error)
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
 // Search spaces, robustness and the falsifier (docs/search.md)
 
 /// A search space: the points `z ∈ [0, 1]^d` of a campaign spec, or a world file's free
@@ -1504,10 +1260,10 @@ fn _cavf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_class::<PyObstacles>()?;
     m.add_class::<NativeController>()?;
-    m.add_class::<PySession>()?;
     m.add_class::<PySpace>()?;
     vector_env::register(m)?;
     outputs::register(m)?;
+    render::register(m)?;
     m.add_function(wrap_pyfunction!(_robustness, m)?)?;
     m.add_function(wrap_pyfunction!(_falsify, m)?)?;
     m.add_function(wrap_pyfunction!(worlds, m)?)?;

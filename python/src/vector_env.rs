@@ -6,8 +6,9 @@ use std::sync::Arc;
 
 use nalgebra::SVector;
 use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -110,16 +111,17 @@ fn end_name(code: u8) -> Option<&'static str> {
 }
 
 fn info_dict<'py>(py: Python<'py>, s: &EnvStep) -> PyResult<Bound<'py, PyDict>> {
+    // The keys are interned once: a step makes no key strings.
     let d = PyDict::new(py);
-    d.set_item("t", s.t)?;
-    d.set_item("clearance", s.clearance)?;
-    d.set_item("collision", s.collision)?;
-    d.set_item("contact_intervals", s.contact_intervals)?;
-    d.set_item("undecided_intervals", s.undecided_intervals)?;
-    d.set_item("left_bounds", s.left_bounds)?;
-    d.set_item("distance_to_goal", s.distance_to_goal)?;
-    d.set_item("action_clipped", s.clipped)?;
-    d.set_item("end", end_name(s.end))?;
+    d.set_item(intern!(py, "t"), s.t)?;
+    d.set_item(intern!(py, "clearance"), s.clearance)?;
+    d.set_item(intern!(py, "collision"), s.collision)?;
+    d.set_item(intern!(py, "contact_intervals"), s.contact_intervals)?;
+    d.set_item(intern!(py, "undecided_intervals"), s.undecided_intervals)?;
+    d.set_item(intern!(py, "left_bounds"), s.left_bounds)?;
+    d.set_item(intern!(py, "distance_to_goal"), s.distance_to_goal)?;
+    d.set_item(intern!(py, "action_clipped"), s.clipped)?;
+    d.set_item(intern!(py, "end"), end_name(s.end))?;
     Ok(d)
 }
 
@@ -360,6 +362,23 @@ impl EnvCore {
     #[getter]
     fn ended(&mut self) -> bool {
         with_single!(self, s => s.env.ended())
+    }
+
+    /// The figure of the episode so far as SVG: `path.svg` (2D) or `projections.svg` (3D) of
+    /// `cavf run --out`, with the current state as the last point.
+    fn render_svg(&mut self) -> PyResult<String> {
+        let svg = match &mut self.inner {
+            SingleInner::Two(s) => s.env.session_mut().map(crate::render::svg_2d),
+            SingleInner::Three(s) => s.env.session_mut().map(crate::render::svg_3d),
+        };
+        svg.ok_or_else(|| PyRuntimeError::new_err("call reset() before render()"))?
+            .map_err(PyRuntimeError::new_err)
+    }
+
+    /// The frame of the episode so far: [`EnvCore::render_svg`] rasterised, `(H, W, 3)` uint8.
+    fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let svg = self.render_svg()?;
+        crate::render::image(py, crate::render::rasterize(&svg).map_err(PyRuntimeError::new_err)?)
     }
 
     /// The report of the current episode so far, as JSON.

@@ -6,6 +6,9 @@ import shutil
 
 import pytest
 
+# CavfEnv's "human" render mode opens a pygame window: in the tests, on SDL's dummy display.
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 WORLDS = ROOT / "worlds"
 BAD_WORLDS = ROOT / "tests" / "bad_worlds"

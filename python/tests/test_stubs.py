@@ -28,3 +28,16 @@ def test_all_is_importable_and_typed():
     for name in cavf.__all__:
         assert hasattr(cavf, name), name
     assert pathlib.Path(cavf.__file__).with_name("py.typed").exists()
+
+
+def test_the_stub_declares_every_public_method_of_every_native_class():
+    stub = pathlib.Path(cavf.__file__).with_name("_cavf.pyi")
+    tree = ast.parse(stub.read_text())
+    classes = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
+    for name, cls in classes.items():
+        native = getattr(_cavf, name)
+        if issubclass(native, BaseException):
+            continue
+        declared = {m.name for m in cls.body if isinstance(m, ast.FunctionDef)}
+        public = {m for m in vars(native) if not m.startswith("_")}
+        assert public <= declared, f"{name}: {sorted(public - declared)} missing from the stub"

@@ -1,0 +1,88 @@
+"""The overhead of `CavfEnv.step` over the Rust step it calls (target ≤ 3 µs).
+
+The same episode is run twice, many times over: through Python, one `CavfEnv.step` per step
+(and `_core.step`, the native method alone, without the Python wrapper), and in Rust alone,
+by `EnvCore.replay`, which resets and applies the episode's inputs in one call (the same
+`Env` steps, observation included, no Python per step). The episode is the world's own
+controller's run (its inputs, as actions in [-1, 1]), so it is a realistic one: the agent
+moves among the obstacles to the goal, and every step is certified. The overhead per step is
+the difference of the two times, divided by the number of steps; each figure is the median
+of the repeats, with the interquartile range.
+
+    python python/benches/step_overhead.py [--world moving_ellipse] [--repeats 31]
+"""
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import cavf
+from cavf.gym import CavfEnv
+
+
+def quartiles(xs):
+    q = statistics.quantiles(xs, n=4)
+    return statistics.median(xs), q[0], q[2]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--world", default="moving_ellipse")
+    ap.add_argument("--repeats", type=int, default=31)
+    ap.add_argument("--certificate", type=int, default=1)
+    args = ap.parse_args()
+    w = cavf.World.builtin(args.world)
+    u = cavf.run(w).control
+    # A power of two as the action bound keeps a = u / bound and a · bound exact: the steps
+    # through Python apply the replayed inputs.
+    bound = 2.0 ** np.ceil(np.log2(np.abs(u).max()))
+    env = CavfEnv(w, certificate=bool(args.certificate), action_bound=bound)
+    actions = [np.ascontiguousarray(row / bound) for row in u]
+    n = len(actions)
+
+    def through_python(step):
+        env.reset(seed=0)
+        t0 = time.perf_counter()
+        for a in actions:
+            step(a)
+        dt = time.perf_counter() - t0
+        assert env._core.ended, "the episode through Python ended elsewhere"
+        return dt
+
+    def in_rust():
+        inputs = np.array([a * bound for a in actions])
+        t0 = time.perf_counter()
+        env._core.replay(0, inputs)
+        return time.perf_counter() - t0
+
+    def reset_only():
+        t0 = time.perf_counter()
+        env._core.reset(None)
+        return time.perf_counter() - t0
+
+    rows = {"CavfEnv.step": [], "EnvCore.step (native method)": [], "Rust (replay)": [], "reset": []}
+    for _ in range(args.repeats):
+        rows["CavfEnv.step"].append(through_python(env.step))
+        rows["EnvCore.step (native method)"].append(through_python(env._core.step))
+        rows["Rust (replay)"].append(in_rust())
+        rows["reset"].append(reset_only())
+    # The replay includes one reset, the Python loops do not: take it out.
+    reset = statistics.median(rows["reset"])
+    rust = [r - reset for r in rows["Rust (replay)"]]
+    print(f"{args.world}: {n} steps per episode, certificate {'on' if args.certificate else 'off'}, "
+          f"{args.repeats} repeats (median [q1, q3], µs per step)")
+    for name in ("CavfEnv.step", "EnvCore.step (native method)"):
+        m, a, b = quartiles([x / n * 1e6 for x in rows[name]])
+        print(f"  {name:<30} {m:7.2f} [{a:.2f}, {b:.2f}]")
+    m, a, b = quartiles([x / n * 1e6 for x in rust])
+    print(f"  {'Rust step alone':<30} {m:7.2f} [{a:.2f}, {b:.2f}]")
+    for name in ("CavfEnv.step", "EnvCore.step (native method)"):
+        over = [(x - r) / n * 1e6 for x, r in zip(rows[name], rust)]
+        m, a, b = quartiles(over)
+        print(f"  overhead of {name:<18} {m:7.2f} [{a:.2f}, {b:.2f}]")
+
+
+if __name__ == "__main__":
+    main()
