@@ -103,8 +103,8 @@ pub fn svg_3d(session: &mut Session<'static, 3>) -> Result<String, String> {
 /// Rasterises an SVG document onto white: `(height, width, RGB bytes row by row)`.
 pub fn rasterize(svg: &str) -> Result<(usize, usize, Vec<u8>), String> {
     use resvg::{tiny_skia, usvg};
-    let tree = usvg::Tree::from_str(svg, &usvg::Options::default())
-        .map_err(|e| format!("SVG: {e}"))?;
+    let tree =
+        usvg::Tree::from_str(svg, &usvg::Options::default()).map_err(|e| format!("SVG: {e}"))?;
     let size = tree.size().to_int_size();
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
         .ok_or_else(|| format!("an image of {}×{} px", size.width(), size.height()))?;
@@ -124,7 +124,8 @@ pub fn image<'py>(
     py: Python<'py>,
     (h, w, rgb): (usize, usize, Vec<u8>),
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-    let a = Array3::from_shape_vec((h, w, 3), rgb).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let a =
+        Array3::from_shape_vec((h, w, 3), rgb).map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(a.into_pyarray(py))
 }
 

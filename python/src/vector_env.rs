@@ -193,6 +193,45 @@ where
     ))
 }
 
+/// One environment of `source` (not yet reset) and the length of its observation.
+fn single_of<const D: usize>(
+    source: Source<D>,
+    probe: &TypedWorld<D>,
+    backend: &str,
+    s: Settings,
+) -> PyResult<(Box<Single<D>>, usize)>
+where
+    TypedWorld<D>: BackendFor<D>,
+    ObstacleState<D>: Oracle<D>,
+{
+    let cfg = config_of(probe, backend, s, false)?;
+    let size = cfg.observation_size(D);
+    let env = Env::new(0);
+    Ok((Box::new(Single { env, source, cfg }), size))
+}
+
+/// Rebuilds the episode of `world_seed` from the inputs `a` (one row of D numbers per step).
+fn replay_single<const D: usize>(
+    s: &mut Single<D>,
+    world_seed: u64,
+    a: &numpy::ndarray::ArrayView2<'_, f64>,
+    obs: &mut [f64],
+) -> Result<(), String>
+where
+    TypedWorld<D>: BackendFor<D>,
+    ObstacleState<D>: Oracle<D>,
+{
+    if a.ncols() != D {
+        return Err(format!("inputs of {} columns, expected {D}", a.ncols()));
+    }
+    let us: Vec<SVector<f64, D>> = a
+        .rows()
+        .into_iter()
+        .map(|r| SVector::from_iterator(r.iter().copied()))
+        .collect();
+    s.env.replay(&s.source, &s.cfg, world_seed, &us, obs)
+}
+
 #[pymethods]
 impl EnvCore {
     /// An environment of `world` (a fixed world) or `spec` (campaign spec JSON).
@@ -224,34 +263,12 @@ impl EnvCore {
         };
         let (inner, dimension, size, max_input) = match source_of(world, spec)? {
             AnySource::Two(source, probe) => {
-                let cfg = config_of(&probe, backend, s, false)?;
-                let size = cfg.observation_size(2);
-                let single = Single {
-                    env: Env::new(0),
-                    source,
-                    cfg,
-                };
-                (
-                    SingleInner::Two(Box::new(single)),
-                    2,
-                    size,
-                    probe.agent.max_input,
-                )
+                let (single, size) = single_of(source, &probe, backend, s)?;
+                (SingleInner::Two(single), 2, size, probe.agent.max_input)
             }
             AnySource::Three(source, probe) => {
-                let cfg = config_of(&probe, backend, s, false)?;
-                let size = cfg.observation_size(3);
-                let single = Single {
-                    env: Env::new(0),
-                    source,
-                    cfg,
-                };
-                (
-                    SingleInner::Three(Box::new(single)),
-                    3,
-                    size,
-                    probe.agent.max_input,
-                )
+                let (single, size) = single_of(source, &probe, backend, s)?;
+                (SingleInner::Three(single), 3, size, probe.agent.max_input)
             }
         };
         Ok(Self {
@@ -336,25 +353,8 @@ impl EnvCore {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut obs = vec![0.0; self.size];
         let a = inputs.as_array();
-        match &mut self.inner {
-            SingleInner::Two(s) => {
-                let us: Vec<SVector<f64, 2>> = a
-                    .rows()
-                    .into_iter()
-                    .map(|r| SVector::from_iterator(r.iter().copied()))
-                    .collect();
-                s.env.replay(&s.source, &s.cfg, world_seed, &us, &mut obs)
-            }
-            SingleInner::Three(s) => {
-                let us: Vec<SVector<f64, 3>> = a
-                    .rows()
-                    .into_iter()
-                    .map(|r| SVector::from_iterator(r.iter().copied()))
-                    .collect();
-                s.env.replay(&s.source, &s.cfg, world_seed, &us, &mut obs)
-            }
-        }
-        .map_err(PyValueError::new_err)?;
+        with_single!(self, s => replay_single(s, world_seed, &a, &mut obs))
+            .map_err(PyValueError::new_err)?;
         Ok(PyArray1::from_vec(py, obs))
     }
 
@@ -378,7 +378,10 @@ impl EnvCore {
     /// The frame of the episode so far: [`EnvCore::render_svg`] rasterised, `(H, W, 3)` uint8.
     fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let svg = self.render_svg()?;
-        crate::render::image(py, crate::render::rasterize(&svg).map_err(PyRuntimeError::new_err)?)
+        crate::render::image(
+            py,
+            crate::render::rasterize(&svg).map_err(PyRuntimeError::new_err)?,
+        )
     }
 
     /// The report of the current episode so far, as JSON.
