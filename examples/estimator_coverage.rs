@@ -41,6 +41,17 @@ fn linear(d: usize, p: f64) -> Case {
     }
 }
 
+/// One coordinate of `d` matters: the others are what a spec's unused or irrelevant slots are.
+fn one_of_many(d: usize, p: f64) -> Case {
+    let b = -quantile(p);
+    Case {
+        name: format!("g = b − Φ⁻¹(z₁), d = {d}, P = {p:.0e}"),
+        dimension: d,
+        exact: upper_tail(b),
+        g: Box::new(move |z| Ok(b - quantile(z[0]))),
+    }
+}
+
 fn two_sided(p: f64) -> Case {
     // P(|U| ≥ b) = 2Φ(−b): two disjoint failure regions.
     let b = -quantile(p / 2.0);
@@ -130,6 +141,8 @@ fn main() {
         one_parameter(1e-6),
         linear(10, 1e-3),
         linear(10, 1e-6),
+        one_of_many(63, 3e-2),
+        one_of_many(63, 1e-4),
         two_sided(1e-3),
         unequal_regions(1e-3, 3e-4),
     ];

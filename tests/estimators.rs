@@ -293,3 +293,58 @@ fn bad_settings_and_failing_functions_are_clear_errors() {
         }
     }
 }
+
+/// The failure depends on one coordinate of 63 (a spec's space has many slots the failure does
+/// not depend on). CE-IS shifts only the coordinates whose elite shift is significant, so its
+/// weights stay tame: with 2,000 evaluations at `P = 3 %` at least 40 of 50 intervals contain
+/// `P`, none is degenerate, and the estimates are within a factor 1.5 of `P`. (Shifting all 63
+/// coordinates with 20 elites per stage gave estimates of 10⁻¹⁷ to 10⁻⁴ on such spaces.)
+#[test]
+fn ce_is_in_many_dimensions_shifts_only_what_matters() {
+    let p = 3e-2;
+    let b = -quantile(p);
+    let g = move |z: &[f64]| Ok(b - quantile(z[0]));
+    let exact = upper_tail(b);
+    let mut covered = 0;
+    for seed in 0..50 {
+        let e = cross_entropy_is(&g, 63, &ce(2000), seed).unwrap();
+        assert_eq!(e.degenerate, Some(false), "seed {seed}: {e:?}");
+        let q = e.probability.unwrap();
+        assert!(q > exact / 1.5 && q < exact * 1.5, "seed {seed}: {q}");
+        let shifted = e.final_stage.as_ref().unwrap().shifted;
+        assert!(
+            (1..=10).contains(&shifted),
+            "seed {seed}: {shifted} shifted"
+        );
+        covered += usize::from(covers(&e, exact));
+    }
+    assert!(covered >= 40, "{covered}/50 intervals contain {exact}");
+}
+
+/// Below the minimum effective sample size the estimate is flagged degenerate and its interval
+/// is Hoeffding's non-asymptotic one for terms bounded by `1/α`: wider than the central-limit
+/// interval of the same run, and it holds (at least 48 of 50 contain `P`).
+#[test]
+fn a_degenerate_ce_is_estimate_says_so_and_gets_a_wide_interval() {
+    let (g, exact) = one_parameter(1e-3);
+    let strict = CrossEntropyConfig {
+        min_ess: 1e12,
+        ..ce(4000)
+    };
+    let mut covered = 0;
+    for seed in 0..50 {
+        let e = cross_entropy_is(&g, 1, &strict, seed).unwrap();
+        let usual = cross_entropy_is(&g, 1, &ce(4000), seed).unwrap();
+        assert_eq!(e.probability, usual.probability);
+        assert_eq!(e.degenerate, Some(true));
+        let i = e.interval.as_ref().unwrap();
+        assert_eq!(i.kind, IntervalKind::ImportanceSamplingDegenerate);
+        let j = usual.interval.as_ref().unwrap();
+        assert!(i.low <= j.low && j.high <= i.high, "{i:?} vs {j:?}");
+        covered += usize::from(covers(&e, exact));
+    }
+    assert!(
+        covered >= 48,
+        "{covered}/50 degenerate intervals contain {exact}"
+    );
+}

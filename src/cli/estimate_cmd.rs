@@ -125,5 +125,22 @@ fn describe(r: &RateReport) -> String {
         r.outcomes.errors,
         r.outcomes.clear,
         r.feasible.estimate,
-    )
+    ) + &importance_line(&r.joint)
+}
+
+/// CE-IS: the effective sample size of the final stage's failures, and whether the estimate
+/// is degenerate (then its interval is the wide non-asymptotic one).
+fn importance_line(e: &crate::estimate::Estimate) -> String {
+    match e.degenerate {
+        None => String::new(),
+        Some(degenerate) => format!(
+            "effective samples      {:.1}{}\n",
+            e.effective_sample_size.unwrap_or(0.0),
+            if degenerate {
+                " (degenerate: too few to trust a central-limit interval; the interval is Hoeffding's bound for weights ≤ 1/α)"
+            } else {
+                ""
+            }
+        ),
+    }
 }

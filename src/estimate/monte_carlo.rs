@@ -67,6 +67,7 @@ where
         levels: Vec::new(),
         stages: Vec::new(),
         effective_sample_size: None,
+        degenerate: None,
         final_stage: None,
     })
 }

@@ -38,6 +38,11 @@ pub enum IntervalKind {
     /// variance: every proposal standard deviation is 1, or exceeds `1/√2`). Asymptotic: it
     /// can be too narrow when the final stage saw few failures.
     ImportanceSamplingClt,
+    /// Cross-entropy importance sampling whose final stage's failing samples have an
+    /// effective sample size below the configured minimum (the estimate is *degenerate*):
+    /// Hoeffding's non-asymptotic interval for the mean of independent terms bounded by the
+    /// defensive mixture's `1/α`. Valid whatever the weights, and wide.
+    ImportanceSamplingDegenerate,
 }
 
 /// A two-sided interval for the probability.
@@ -88,6 +93,9 @@ pub struct CrossEntropyStage {
     pub mean_norm: f64,
     /// The smallest standard deviation of the proposal the stage sampled from.
     pub min_std: f64,
+    /// Coordinates of the proposal the stage sampled from that are shifted from the nominal
+    /// `N(0, 1)`.
+    pub shifted: u64,
 }
 
 /// An estimate of the failure probability `P(g(Z) ≤ 0)` for `Z` uniform on `[0, 1]^d`.
@@ -123,6 +131,10 @@ pub struct Estimate {
     /// CE-IS: the effective sample size `(Σ w)²/Σ w²` of the final stage's failing samples.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub effective_sample_size: Option<f64>,
+    /// CE-IS: whether that effective sample size is below the configured minimum, so that the
+    /// central-limit interval would not be trusted (then the interval is Hoeffding's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub degenerate: Option<bool>,
     /// CE-IS: the final stage's samples and failures.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub final_stage: Option<FinalStage>,
@@ -139,4 +151,8 @@ pub struct FinalStage {
     pub mean: Vec<f64>,
     /// Proposal standard deviations.
     pub std: Vec<f64>,
+    /// The weight `α` of the nominal density in the defensive mixture.
+    pub defensive: f64,
+    /// Coordinates shifted from the nominal `N(0, 1)`.
+    pub shifted: u64,
 }

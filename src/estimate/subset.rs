@@ -274,6 +274,7 @@ where
         levels,
         stages: Vec::new(),
         effective_sample_size: None,
+        degenerate: None,
         final_stage: None,
     })
 }
