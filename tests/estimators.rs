@@ -348,3 +348,26 @@ fn a_degenerate_ce_is_estimate_says_so_and_gets_a_wide_interval() {
         "{covered}/50 degenerate intervals contain {exact}"
     );
 }
+
+/// With a budget, subset simulation continues as plain Monte Carlo when level 0 shows a rate
+/// that Monte Carlo measures better (a few percent): the Wilson interval of fresh points, the
+/// whole budget used, and the intervals hold. At `10⁻⁶` it stays subset simulation.
+#[test]
+fn subset_simulation_with_a_budget_is_monte_carlo_where_that_is_better() {
+    let (g, exact) = one_parameter(3e-2);
+    let config = SubsetConfig::for_budget(2000, None).unwrap();
+    let mut covered = 0;
+    for seed in 0..50 {
+        let e = subset_simulation(&g, 1, &config, seed).unwrap();
+        assert_eq!(e.interval.as_ref().unwrap().kind, IntervalKind::Wilson);
+        assert_eq!(e.evaluations, 2000);
+        covered += usize::from(covers(&e, exact));
+    }
+    assert!(covered >= 40, "{covered}/50 intervals contain {exact}");
+    let (g, _) = linear(10, 1e-6);
+    let e = subset_simulation(&g, 10, &SubsetConfig::for_budget(6000, None).unwrap(), 0).unwrap();
+    assert_eq!(
+        e.interval.as_ref().unwrap().kind,
+        IntervalKind::SubsetLognormal
+    );
+}

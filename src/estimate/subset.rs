@@ -44,7 +44,7 @@ use super::error::EstimateError;
 use super::normal::{open_unit, standard_normal};
 use super::result::{Estimate, Estimator, Interval, IntervalKind, SubsetLevel};
 use super::{check_dimension, evaluate, to_cube};
-use crate::campaign::summary::Z_95;
+use crate::campaign::summary::{Z_95, wilson_interval};
 use crate::rng::Rng;
 
 /// The settings of subset simulation.
@@ -58,6 +58,9 @@ pub struct SubsetConfig {
     pub max_levels: usize,
     /// The spread `s` of the component-wise proposal in standard normal space (1).
     pub proposal_std: f64,
+    /// `Some(B)`: after level 0, continue as plain Monte Carlo up to `B` evaluations when that
+    /// is predicted to be more accurate (see [`prefer_monte_carlo`]); `None`: never.
+    pub monte_carlo_budget: Option<u64>,
 }
 
 impl SubsetConfig {
@@ -68,13 +71,15 @@ impl SubsetConfig {
             p0: 0.1,
             max_levels: 20,
             proposal_std: 1.0,
+            monte_carlo_budget: None,
         }
     }
 
     /// A configuration that never evaluates `g` more than `budget` times: `N` is `budget/6`
     /// rounded down to a multiple of 10 (or `samples_per_level` when given), and as many levels
     /// as the budget allows, `1 + ⌊(budget − N)/(N − N p0)⌋` (six levels for `N = budget/6`:
-    /// failure probabilities down to about `10⁻⁶`).
+    /// failure probabilities down to about `10⁻⁶`); plain Monte Carlo over the rest of the
+    /// budget when level 0 shows that it is the more accurate.
     pub fn for_budget(
         budget: u64,
         samples_per_level: Option<usize>,
@@ -93,6 +98,7 @@ impl SubsetConfig {
             ));
         }
         config.max_levels = 1 + ((budget - n as u64) / per_level) as usize;
+        config.monte_carlo_budget = Some(budget);
         Ok(config)
     }
 
@@ -104,7 +110,8 @@ impl SubsetConfig {
     /// The most evaluations a run can cost: `N + (L − 1)(N − N p0)` (ties in `g` only lower it).
     pub fn max_evaluations(&self) -> u64 {
         let n = self.samples_per_level as u64;
-        n + (self.max_levels.saturating_sub(1) as u64) * (n - self.seeds() as u64)
+        let levels = n + (self.max_levels.saturating_sub(1) as u64) * (n - self.seeds() as u64);
+        levels.max(self.monte_carlo_budget.unwrap_or(0))
     }
 
     fn check(&self) -> Result<(), EstimateError> {
@@ -143,6 +150,48 @@ struct Level {
     chains: Vec<usize>,
 }
 
+/// The planning value of Au & Beck's chain-correlation factor `γ` used to predict subset
+/// simulation's accuracy before its chains exist (their chains of `1/p0 = 10` states have
+/// `γ` between about 1 and 4 in the paper's examples; measured on the specs: 1–3).
+const PLANNING_GAMMA: f64 = 2.0;
+
+/// Whether plain Monte Carlo with `fresh` new points is predicted to be more accurate than
+/// the rest of a subset simulation, from level 0's `k` failures among `n` points: with
+/// `P̂ = k/n`, `m = ⌈ln P̂/ln p0⌉` levels, Monte Carlo's squared coefficient of variation
+/// `(1 − P̂)/(fresh P̂)` against subset simulation's
+/// `Σ_j (1 − p_j)/(N p_j)(1 + γ)`, `p_j = p0` for the `m − 1` intermediate levels and
+/// `P̂/p0^(m−1)` for the last, `γ` = [`PLANNING_GAMMA`] (level 0's `γ` is 0). With no failure
+/// at level 0 subset simulation is kept.
+pub fn prefer_monte_carlo(k: usize, n: usize, fresh: u64, p0: f64) -> bool {
+    if k == 0 || fresh == 0 {
+        return false;
+    }
+    let p = k as f64 / n as f64;
+    let nf = n as f64;
+    let mc = (1.0 - p) / (fresh as f64 * p);
+    let m = (libm::log(p) / libm::log(p0)).ceil().max(1.0);
+    if m <= 1.0 {
+        // Level 0 is already the last: subset simulation is Monte Carlo with `n` points.
+        return fresh as f64 > nf;
+    }
+    let last = (p / libm::pow(p0, m - 1.0)).min(1.0);
+    let subset = (1.0 - p0) / (nf * p0) * (m - 2.0) * (1.0 + PLANNING_GAMMA)
+        + (1.0 - p0) / (nf * p0)
+        + (1.0 - last) / (nf * last) * (1.0 + PLANNING_GAMMA);
+    mc <= subset
+}
+
+/// The running record of a subset simulation: its levels and the sums that give `P̂` and `δ`.
+#[derive(Default)]
+struct Record {
+    levels: Vec<SubsetLevel>,
+    log_product: f64,
+    sum_d2: f64,
+    sum_d: f64,
+    evaluations: u64,
+    failures_seen: u64,
+}
+
 /// Subset simulation of `P(g(Z) ≤ 0)` over `[0, 1]^dimension` (see the module documentation).
 pub fn subset_simulation<G>(
     g: &G,
@@ -159,9 +208,7 @@ where
     let nc = config.seeds();
     let mut rng = Rng::from_seed(seed);
 
-    let u: Vec<Vec<f64>> = (0..n)
-        .map(|_| (0..dimension).map(|_| standard_normal(&mut rng)).collect())
-        .collect();
+    let u: Vec<Vec<f64>> = (0..n).map(|_| normal_point(dimension, &mut rng)).collect();
     let cube: Vec<Vec<f64>> = u.iter().map(|x| to_cube(x)).collect();
     let values = evaluate(g, &cube)?;
     let mut level = Level {
@@ -169,15 +216,19 @@ where
         g: values,
         chains: vec![1; n],
     };
-    let mut evaluations = n as u64;
+    let mut record = Record {
+        evaluations: n as u64,
+        failures_seen: level.g.iter().filter(|&&v| v <= 0.0).count() as u64,
+        ..Record::default()
+    };
+    if let Some(budget) = config.monte_carlo_budget {
+        let fresh = budget.saturating_sub(n as u64);
+        if prefer_monte_carlo(record.failures_seen as usize, n, fresh, config.p0) {
+            return continue_as_monte_carlo(g, dimension, fresh, record, &mut rng);
+        }
+    }
     let mut level_evaluations = n as u64;
-    let mut failures_seen = level.g.iter().filter(|&&v| v <= 0.0).count() as u64;
     let mut acceptance = None;
-
-    let mut levels = Vec::new();
-    let mut log_product = 0.0f64;
-    let mut sum_d2 = 0.0;
-    let mut sum_d = 0.0;
     let mut previous = f64::INFINITY;
     let mut reached_failure = false;
     loop {
@@ -195,7 +246,12 @@ where
         } else {
             ((1.0 - p) / (n as f64 * p) * (1.0 + gamma.max(0.0))).sqrt()
         };
-        levels.push(SubsetLevel {
+        let chains = if record.levels.is_empty() {
+            0
+        } else {
+            level.chains.len() as u64
+        };
+        record.levels.push(SubsetLevel {
             threshold,
             samples: n as u64,
             evaluations: level_evaluations,
@@ -203,80 +259,137 @@ where
             gamma,
             cov: delta,
             acceptance,
-            chains: if levels.is_empty() {
-                0
-            } else {
-                level.chains.len() as u64
-            },
+            chains,
         });
-        log_product += libm::log(p);
-        sum_d2 += delta * delta;
-        sum_d += delta;
+        record.log_product += libm::log(p);
+        record.sum_d2 += delta * delta;
+        record.sum_d += delta;
         if last {
             reached_failure = true;
             break;
         }
         // No progress (ties at the threshold, e.g. many `+∞`), or no level left.
-        if !(b < previous) || levels.len() >= config.max_levels {
+        if !(b < previous) || record.levels.len() >= config.max_levels {
             break;
         }
         previous = b;
 
         let seeds: Vec<usize> = (0..n).filter(|&i| indicator[i]).collect();
         let step = next_level(g, &level, &seeds, b, n, config.proposal_std, &mut rng)?;
-        evaluations += step.evaluations;
+        record.evaluations += step.evaluations;
         level_evaluations = step.evaluations;
-        failures_seen += step.failures;
-        let moved = step.moved;
-        let next = step.level;
+        record.failures_seen += step.failures;
         let steps = (n - seeds.len()) as f64;
         acceptance = Some(if steps > 0.0 {
-            moved as f64 / steps
+            step.moved as f64 / steps
         } else {
             0.0
         });
-        level = next;
+        level = step.level;
     }
+    Ok(finish(record, reached_failure))
+}
 
-    let product = libm::exp(log_product);
-    let sigma = libm::sqrt(libm::log1p(sum_d2));
-    let high = product * libm::exp(Z_95 * sigma);
-    let (probability, interval) = if reached_failure {
-        (
-            Some(product),
-            Interval {
-                low: product * libm::exp(-Z_95 * sigma),
-                high: high.min(1.0),
-                confidence: 0.95,
-                kind: IntervalKind::SubsetLognormal,
-            },
-        )
-    } else {
-        (
-            None,
-            Interval {
-                low: 0.0,
-                high: high.min(1.0),
-                confidence: 0.95,
-                kind: IntervalKind::SubsetUpperBound,
-            },
-        )
-    };
+/// A standard normal point of `dimension` components.
+fn normal_point(dimension: usize, rng: &mut Rng) -> Vec<f64> {
+    (0..dimension).map(|_| standard_normal(rng)).collect()
+}
+
+/// Plain Monte Carlo on `fresh` new points after level 0 (whose points only decided the
+/// switch, so that the estimate is independent of the decision): `P̂ = k/fresh` with the
+/// Wilson interval; level 0 stays in the record, the run's one level being the Monte Carlo one.
+fn continue_as_monte_carlo<G>(
+    g: &G,
+    dimension: usize,
+    fresh: u64,
+    mut record: Record,
+    rng: &mut Rng,
+) -> Result<Estimate, EstimateError>
+where
+    G: Fn(&[f64]) -> Result<f64, String> + Sync,
+{
+    let mut failures = 0u64;
+    let mut done = 0u64;
+    while done < fresh {
+        let batch = (fresh - done).min(8192) as usize;
+        let cube: Vec<Vec<f64>> = (0..batch)
+            .map(|_| to_cube(&normal_point(dimension, rng)))
+            .collect();
+        failures += evaluate(g, &cube)?.iter().filter(|&&v| v <= 0.0).count() as u64;
+        done += batch as u64;
+    }
+    record.evaluations += fresh;
+    record.failures_seen += failures;
+    let p = failures as f64 / fresh as f64;
+    let (low, high) = wilson_interval(failures, fresh);
+    let cov = (failures > 0).then(|| ((1.0 - p) / (fresh as f64 * p)).sqrt());
+    record.levels.push(SubsetLevel {
+        threshold: 0.0,
+        samples: fresh,
+        evaluations: fresh,
+        conditional_probability: p,
+        gamma: 0.0,
+        cov: cov.unwrap_or(f64::INFINITY),
+        acceptance: None,
+        chains: 0,
+    });
     Ok(Estimate {
         estimator: Estimator::Subset,
-        probability,
-        interval: Some(interval),
-        coefficient_of_variation: Some(sum_d2.sqrt()),
-        coefficient_of_variation_upper: Some(sum_d),
-        evaluations,
-        failures_seen,
-        reached_failure,
-        levels,
+        probability: Some(p),
+        interval: Some(Interval {
+            low,
+            high,
+            confidence: 0.95,
+            kind: IntervalKind::Wilson,
+        }),
+        coefficient_of_variation: cov,
+        coefficient_of_variation_upper: None,
+        evaluations: record.evaluations,
+        failures_seen: record.failures_seen,
+        reached_failure: true,
+        levels: record.levels,
         stages: Vec::new(),
         effective_sample_size: None,
         degenerate: None,
         final_stage: None,
     })
+}
+
+/// The estimate of a finished run: `P̂ = Π p_j` with the log-normal interval of
+/// `δ = √(Σ δ_j²)`, or an upper bound only when the failure level was not reached.
+fn finish(record: Record, reached_failure: bool) -> Estimate {
+    let product = libm::exp(record.log_product);
+    let sigma = libm::sqrt(libm::log1p(record.sum_d2));
+    let high = (product * libm::exp(Z_95 * sigma)).min(1.0);
+    let (probability, low, kind) = if reached_failure {
+        (
+            Some(product),
+            product * libm::exp(-Z_95 * sigma),
+            IntervalKind::SubsetLognormal,
+        )
+    } else {
+        (None, 0.0, IntervalKind::SubsetUpperBound)
+    };
+    Estimate {
+        estimator: Estimator::Subset,
+        probability,
+        interval: Some(Interval {
+            low,
+            high,
+            confidence: 0.95,
+            kind,
+        }),
+        coefficient_of_variation: Some(record.sum_d2.sqrt()),
+        coefficient_of_variation_upper: Some(record.sum_d),
+        evaluations: record.evaluations,
+        failures_seen: record.failures_seen,
+        reached_failure,
+        levels: record.levels,
+        stages: Vec::new(),
+        effective_sample_size: None,
+        degenerate: None,
+        final_stage: None,
+    }
 }
 
 /// A level drawn by [`next_level`], with what it cost.
