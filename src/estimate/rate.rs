@@ -246,7 +246,32 @@ where
     };
     let outcomes = counters.snapshot();
 
-    let (feasible, rate) = match options.estimator {
+    let (feasible, rate) = rate_of(space, options, &joint, &outcomes)?;
+    Ok(RateReport {
+        spec: spec.to_string(),
+        controller: controller.to_string(),
+        estimator: options.estimator,
+        seed: options.seed,
+        budget: options.budget,
+        dimension: d,
+        rate,
+        counts_as_collision: "certified contact, undecided, numerical failure".to_string(),
+        simulations: outcomes.simulations,
+        outcomes,
+        feasible,
+        joint,
+    })
+}
+
+/// The rate `P(collision | feasible)` from the estimator's joint estimate: Monte Carlo divides
+/// by its own feasible points, the multilevel estimators by [`feasible_fraction`].
+fn rate_of(
+    space: &SearchSpace,
+    options: &RateOptions,
+    joint: &Estimate,
+    outcomes: &OutcomeCounts,
+) -> Result<(FeasibleFraction, RateInterval), EstimateError> {
+    Ok(match options.estimator {
         Estimator::MonteCarlo => {
             let n = outcomes.simulations;
             let k = joint.failures_seen;
@@ -290,20 +315,6 @@ where
             };
             (feasible, rate)
         }
-    };
-    Ok(RateReport {
-        spec: spec.to_string(),
-        controller: controller.to_string(),
-        estimator: options.estimator,
-        seed: options.seed,
-        budget: options.budget,
-        dimension: d,
-        rate,
-        counts_as_collision: "certified contact, undecided, numerical failure".to_string(),
-        simulations: outcomes.simulations,
-        outcomes,
-        feasible,
-        joint,
     })
 }
 
