@@ -365,9 +365,10 @@ fn subset_simulation_with_a_budget_is_monte_carlo_where_that_is_better() {
     }
     assert!(covered >= 40, "{covered}/50 intervals contain {exact}");
     let (g, _) = linear(10, 1e-6);
-    let e = subset_simulation(&g, 10, &SubsetConfig::for_budget(6000, None).unwrap(), 0).unwrap();
-    assert_eq!(
-        e.interval.as_ref().unwrap().kind,
-        IntervalKind::SubsetLognormal
-    );
+    for seed in 0..5 {
+        let config = SubsetConfig::for_budget(12_000, None).unwrap();
+        let e = subset_simulation(&g, 10, &config, seed).unwrap();
+        assert_ne!(e.interval.as_ref().unwrap().kind, IntervalKind::Wilson);
+        assert!(e.levels.len() > 1);
+    }
 }
