@@ -9,7 +9,7 @@ arguments, so a loaded machine can run a smaller version (the tables say which w
     python3 benches/search_targets.py below-mc    [--random 10000] [--budget 2000] [--seeds 5]
     python3 benches/search_targets.py estimators  [--mc 10000] [--seeds 20] [--estimators mc,subset,ce-is]
                                                   [--family LABEL]   (processes may share --out)
-    python3 benches/search_targets.py rare        [--budget 50000] [--estimators subset,ce-is]
+    python3 benches/search_targets.py rare        [--budget 50000] [--estimators subset,ce-is] [--family LABEL]
     python3 benches/search_targets.py shrink      [--count 10000] [--sample 0]
     python3 benches/search_targets.py psytaliro   [--budget 200] [--seeds 5]   (needs the venv)
 
@@ -28,6 +28,7 @@ import statistics
 import subprocess
 import sys
 import time
+import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -111,15 +112,17 @@ def below_mc(a: argparse.Namespace) -> None:
     finish(a, "below-mc", table, raw)
 
 
-def estimate(spec: list[str], estimator: str, budget: int, seed: int, out: Path) -> dict:
-    d = out / f"estimate-{estimator}-{seed}"
+def estimate(spec: list[str], estimator: str, budget: int, seed: int, out: Path, keep_levels: bool = False) -> dict:
+    # The family is part of the directory, so that processes running other families may share --out.
+    d = out / f"estimate-{zlib.crc32(' '.join(spec).encode()):08x}-{estimator}-{seed}"
     t = time.time()
     run(["campaign", *spec, "--controller", "cavf", "--estimator", estimator, "--budget", str(budget),
          "--seed", str(seed), "--out", str(d)])
     rec = json.loads((d / "estimate.json").read_text())
     rec["wall_s"] = time.time() - t
-    rec.get("joint", {}).pop("levels", None)
-    rec.get("joint", {}).pop("stages", None)
+    if not keep_levels:
+        rec.get("joint", {}).pop("levels", None)
+        rec.get("joint", {}).pop("stages", None)
     shutil.rmtree(d)
     return rec
 
@@ -166,8 +169,11 @@ def estimators(a: argparse.Namespace) -> None:
                          for r in recs)
             sims = statistics.median(r["simulations"] for r in recs)
             med = statistics.median(vals) if vals else None
+            degenerate = sum(bool(r["joint"].get("degenerate")) for r in recs)
+            kinds = sorted({r["rate"]["interval_kind"].split(",")[0] for r in recs})
             rows.append(f"| {label} | {est} | {sims:g} (median) | median {pct(med)} ({len(vals)} of {len(recs)} "
-                        f"with an estimate) | {inside} of {len(recs)} | {covers} of {len(recs)} |")
+                        f"with an estimate; {degenerate} degenerate; {' / '.join(kinds)}) | {inside} of {len(recs)} "
+                        f"| {covers} of {len(recs)} |")
         print("\n".join(rows[-1 - len(recs_of):]), flush=True)
     table = ("| family | estimator | simulations | rate | estimate inside MC's interval | interval holds MC's estimate |\n"
              "|---|---|---|---|---|---|\n" + "\n".join(rows))
@@ -177,18 +183,28 @@ def estimators(a: argparse.Namespace) -> None:
 def rare(a: argparse.Namespace) -> None:
     rows, raw = [], {}
     for label, spec in [DHDT_2D, DEFAULT_3D]:
+        if a.family and a.family not in label:
+            continue
         for est in a.estimators.split(","):
-            r = estimate(spec, est, a.budget, 0, a.out)
+            r = estimate(spec, est, a.budget, a.seed, a.out, keep_levels=True)
             raw[f"{label}/{est}"] = r
+            j = r["joint"]
             e, lo, hi = r["rate"]["estimate"], r["rate"]["low"], r["rate"]["high"]
-            rel = "—" if not e or hi is None else f"{100 * (hi - lo) / (2 * 1.96 * e) * 1.96:.0f} %"
+            cov = j.get("coefficient_of_variation")
+            diag = (f"c.o.v. {cov:.2f}" if cov is not None else "no c.o.v.")
+            if j.get("levels"):
+                diag += "; levels: " + ", ".join(f"b={lv['threshold']:.3g} p={lv['conditional_probability']:.3g} "
+                                                  f"γ={lv['gamma']:.1f} acc={lv['acceptance'] or 0:.3g}"
+                                                  for lv in j["levels"])
+            if j.get("effective_sample_size") is not None or j.get("degenerate") is not None:
+                diag += f"; ESS {j.get('effective_sample_size') or 0:.1f}, degenerate {j.get('degenerate')}"
             rows.append(f"| {label} | {est} | {r['simulations']} | {pct(e)} | [{pct(lo)}, {pct(hi)}] | "
-                        f"{r['rate']['interval_kind']} | {r['outcomes']['contacts']} contacts, "
-                        f"{r['outcomes']['undecided']} undecided |")
+                        f"{r['rate']['interval_kind'].split(',')[0]} | {r['outcomes']['contacts']} contacts, "
+                        f"{r['outcomes']['undecided']} undecided | {diag} | {r['wall_s']:.0f} s |")
             print(rows[-1], flush=True)
-    table = ("| family | estimator | simulations | estimate | interval | kind | outcomes |\n"
-             "|---|---|---|---|---|---|---|\n" + "\n".join(rows))
-    finish(a, "rare", table, raw)
+    table = ("| family | estimator | simulations | estimate | interval | kind | outcomes | diagnostics | wall (loaded) |\n"
+             "|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+    finish(a, "rare" + ("-" + a.family.replace(" ", "_") if a.family else ""), table, raw)
 
 
 def shrink(a: argparse.Namespace) -> None:
@@ -267,7 +283,8 @@ def main() -> None:
     ap.add_argument("--random", type=int, default=10_000)
     ap.add_argument("--mc", type=int, default=10_000)
     ap.add_argument("--count", type=int, default=10_000)
-    ap.add_argument("--family", default="", help="below-mc, estimators: only the families whose label contains this")
+    ap.add_argument("--seed", type=int, default=0, help="rare: the estimator seed")
+    ap.add_argument("--family", default="", help="below-mc, estimators, rare: only the families whose label contains this")
     ap.add_argument("--estimators", default="subset,ce-is", help="rare: the estimators, comma-separated")
     ap.add_argument("--sample", type=int, default=0, help="shrink: this many failing worlds (0: all)")
     a = ap.parse_args()
