@@ -4,8 +4,9 @@
 //! importance sampling using Gaussian mixture", Structural Safety 42, 2013, with one
 //! component and a diagonal covariance).
 //!
-//! In standard normal space (`z = Φ(u)`, nominal density `φ_d`), the proposal is
-//! `q = N(μ, diag σ²)`, starting from `μ = 0, σ = 1`. An adaptive stage `t`:
+//! In standard normal space (`z = Φ(u)`, nominal density `φ_d`), the proposal is the defensive
+//! mixture `q_t = α φ_d + (1 − α) N(μ, diag σ²)` (below), starting from `μ = 0, σ = 1`. An
+//! adaptive stage `t`:
 //!
 //! 1. draws `n` points from `q_t` and evaluates `g`;
 //! 2. sets the level `γ_t = max(g_(⌈ρn⌉), 0)` (the `ρ`-quantile, `ρ = 0.1`), the elite being
@@ -13,7 +14,8 @@
 //! 3. fits the next proposal to the elite weighted by the likelihood ratio
 //!    `W = φ_d(u)/q_t(u)` (the cross-entropy minimiser within the Gaussian family):
 //!    `μ = Σ W u / Σ W`, and, when the standard deviations are adapted,
-//!    `σ_k² = Σ W (u_k − μ_k)² / Σ W`, then `σ_k ← max(σ_k, σ_min)`.
+//!    `σ_k² = Σ W (u_k − μ_k)² / Σ W`, then `σ_k ← max(σ_k, σ_min)`; only on the coordinates
+//!    whose shift is significant (below).
 //!
 //! Stages stop after the one whose level reached 0 (its elite are failures), or after
 //! `max_stages`. The **final stage** then draws the remaining budget, `n_f` points, independently
@@ -21,7 +23,7 @@
 //! `P̂ = (1/n_f) Σ W_i 1[g_i ≤ 0]`, `W_i = φ_d(u_i)/q(u_i)` — unbiased for any proposal (a
 //! Gaussian covers the whole space), whether or not the adaptation reached `γ = 0`. Its 95 %
 //! interval is the central-limit one, `P̂ ± 1.96 s/√n_f` with `s²` the sample variance of
-//! `W 1[g ≤ 0]`, lower end clamped at 0.
+//! `W 1[g ≤ 0]`, lower end clamped at 0, unless the estimate is degenerate (below).
 //!
 //! **High dimensions.** The plain mean-shift proposal fails in many dimensions: the `ρ n`
 //! elite points move the mean of *every* coordinate by noise of size about `1/√(ρ n)`, so
