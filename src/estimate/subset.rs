@@ -297,7 +297,8 @@ fn normal_point(dimension: usize, rng: &mut Rng) -> Vec<f64> {
 
 /// Plain Monte Carlo on `fresh` new points after level 0 (whose points only decided the
 /// switch, so that the estimate is independent of the decision): `P̂ = k/fresh` with the
-/// Wilson interval; level 0 stays in the record, the run's one level being the Monte Carlo one.
+/// Wilson interval. Level 0's points count in `evaluations` and `failures_seen`; the run's one
+/// recorded level is the Monte Carlo one.
 fn continue_as_monte_carlo<G>(
     g: &G,
     dimension: usize,
