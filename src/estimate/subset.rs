@@ -160,7 +160,7 @@ const PLANNING_GAMMA: f64 = 2.0;
 /// `P̂ = k/n`, `m = ⌈ln P̂/ln p0⌉` levels, Monte Carlo's squared coefficient of variation
 /// `(1 − P̂)/(fresh P̂)` against subset simulation's
 /// `Σ_j (1 − p_j)/(N p_j)(1 + γ)`, `p_j = p0` for the `m − 1` intermediate levels and
-/// `P̂/p0^(m−1)` for the last, `γ` = [`PLANNING_GAMMA`] (level 0's `γ` is 0). With no failure
+/// `P̂/p0^(m−1)` for the last, `γ` = `PLANNING_GAMMA` (2) (level 0's `γ` is 0). With no failure
 /// at level 0 subset simulation is kept.
 pub fn prefer_monte_carlo(k: usize, n: usize, fresh: u64, p0: f64) -> bool {
     if k == 0 || fresh == 0 {
