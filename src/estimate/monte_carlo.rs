@@ -46,12 +46,22 @@ where
         failures += evaluate(g, &points)?.iter().filter(|&&v| v <= 0.0).count() as u64;
         done += batch as u64;
     }
-    let n = config.samples;
+    Ok(wilson_estimate(
+        Estimator::MonteCarlo,
+        failures,
+        config.samples,
+    ))
+}
+
+/// The estimate of `failures` among `n` independent uniform points: `P̂ = k/n`, the 95 % Wilson
+/// interval and the c.o.v. `√((1 − P̂)/(n P̂))`, with `n` evaluations and no levels or stages.
+/// Plain Monte Carlo returns it; subset simulation's Monte Carlo continuation starts from it.
+pub(super) fn wilson_estimate(estimator: Estimator, failures: u64, n: u64) -> Estimate {
     let p = failures as f64 / n as f64;
     let (low, high) = wilson_interval(failures, n);
     let cov = (failures > 0).then(|| ((1.0 - p) / (n as f64 * p)).sqrt());
-    Ok(Estimate {
-        estimator: Estimator::MonteCarlo,
+    Estimate {
+        estimator,
         probability: Some(p),
         interval: Some(Interval {
             low,
@@ -69,5 +79,5 @@ where
         effective_sample_size: None,
         degenerate: None,
         final_stage: None,
-    })
+    }
 }

@@ -41,10 +41,11 @@
 //! chosen from the samples they are used on.
 
 use super::error::EstimateError;
+use super::monte_carlo::wilson_estimate;
 use super::normal::{open_unit, standard_normal};
 use super::result::{Estimate, Estimator, Interval, IntervalKind, SubsetLevel};
 use super::{check_dimension, evaluate, to_cube};
-use crate::campaign::summary::{Z_95, wilson_interval};
+use crate::campaign::summary::Z_95;
 use crate::rng::Rng;
 
 /// The settings of subset simulation.
@@ -321,38 +322,22 @@ where
     }
     record.evaluations += fresh;
     record.failures_seen += failures;
-    let p = failures as f64 / fresh as f64;
-    let (low, high) = wilson_interval(failures, fresh);
-    let cov = (failures > 0).then(|| ((1.0 - p) / (fresh as f64 * p)).sqrt());
+    let estimate = wilson_estimate(Estimator::Subset, failures, fresh);
     record.levels.push(SubsetLevel {
         threshold: 0.0,
         samples: fresh,
         evaluations: fresh,
-        conditional_probability: p,
+        conditional_probability: estimate.probability.unwrap_or(0.0),
         gamma: 0.0,
-        cov: cov.unwrap_or(f64::INFINITY),
+        cov: estimate.coefficient_of_variation.unwrap_or(f64::INFINITY),
         acceptance: None,
         chains: 0,
     });
     Ok(Estimate {
-        estimator: Estimator::Subset,
-        probability: Some(p),
-        interval: Some(Interval {
-            low,
-            high,
-            confidence: 0.95,
-            kind: IntervalKind::Wilson,
-        }),
-        coefficient_of_variation: cov,
-        coefficient_of_variation_upper: None,
         evaluations: record.evaluations,
         failures_seen: record.failures_seen,
-        reached_failure: true,
         levels: record.levels,
-        stages: Vec::new(),
-        effective_sample_size: None,
-        degenerate: None,
-        final_stage: None,
+        ..estimate
     })
 }
 
